@@ -23,7 +23,7 @@ class Tracker:
     default is "uavdt"). color: channel order of 3-channel frames, "bgr" (OpenCV) or "rgb"; gray
     HxW frames need no order. variant: a module combination of the paper's Table I ("full",
     "baseline", "baseline+cw", "baseline+cc+am", "baseline+cw+cc"). min_confidence: update()
-    reports ok=False when the confidence is below it (0 reports every frame as ok). params:
+    also reports ok=False when the confidence is below it (0: only lost frames are not ok). params:
     any field of `Tracker.params`, e.g. learning_rate_cf=0.01, overriding the preset.
 
     Boxes are (x, y, w, h) floats in pixels with a 0-based top-left corner, as in OpenCV.
@@ -63,19 +63,30 @@ class Tracker:
         use_memory: bool = ...,
         memory_numerator: str = ...,
         report_updated_size: bool = ...,
+        keep_centre_in_frame: bool = ...,
+        lost_below: float = ...,
+        uncertain_below: float = ...,
+        memory_min_confidence: float = ...,
+        update_min_confidence: float = ...,
     ) -> None: ...
     def init(self, frame: _Frame, bbox: _Box) -> None:
         """Starts tracking the object in `bbox` = (x, y, w, h) on `frame`; calling it again
         restarts. Raises ValueError for a box outside the frame or a frame too small (the
         tracker is then left uninitialised)."""
     def update(self, frame: _Frame) -> Tuple[bool, Tuple[float, float, float, float]]:
-        """Tracks the object into `frame`: returns (ok, (x, y, w, h)). ok is False only when the
-        confidence is below min_confidence. Raises ValueError before init() or when the frame
+        """Tracks the object into `frame`: returns (ok, (x, y, w, h)). ok is False when the
+        state is "lost" or the confidence is below min_confidence. Raises ValueError before init() or when the frame
         size differs from init's."""
     @property
     def confidence(self) -> Optional[float]:
         """Confidence of the last frame in [0, 1] (1.0 right after init, None before it): the
-        peak of the merged response; below about 0.3 the target is probably lost."""
+        peak of the merged response; correctly tracked frames have a median of about 0.4,
+        frames without the target about 0.2 (docs/reliability.md)."""
+    @property
+    def state(self) -> Optional[str]:
+        """The tracker's verdict on the last box: "tracking", "uncertain" or "lost"
+        ("tracking" right after init, None before it); thresholds `lost_below` and
+        `uncertain_below`."""
     @property
     def bbox(self) -> Optional[Tuple[float, float, float, float]]:
         """The current box (x, y, w, h): after init the tracker's initial box, then the last

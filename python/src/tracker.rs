@@ -155,6 +155,11 @@ params_table!(
     use_memory,
     memory_numerator,
     report_updated_size,
+    keep_centre_in_frame,
+    lost_below,
+    uncertain_below,
+    memory_min_confidence,
+    update_min_confidence,
 );
 
 /// Parameters from a preset, a Table I variant and keyword overrides, validated.
@@ -227,7 +232,7 @@ pub(crate) fn extract_quad(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<[f64;
 /// default is "uavdt"). color: channel order of 3-channel frames, "bgr" (OpenCV) or "rgb"; gray
 /// HxW frames need no order. variant: a module combination of the paper's Table I ("full",
 /// "baseline", "baseline+cw", "baseline+cc+am", "baseline+cw+cc"). min_confidence: update()
-/// reports ok=False when the confidence is below it (0 reports every frame as ok). params:
+/// also reports ok=False when the confidence is below it (0: only lost frames are not ok). params:
 /// any field of `Tracker.params`, e.g. learning_rate_cf=0.01, overriding the preset.
 ///
 /// Boxes are (x, y, w, h) floats in pixels with a 0-based top-left corner, as in OpenCV.
@@ -238,6 +243,7 @@ pub(crate) struct PyTracker {
     color: Color,
     min_confidence: f64,
     confidence: Option<f32>,
+    state: Option<amcf::TrackState>,
     /// Packed copy of frames that cannot be read in place.
     scratch: Vec<u8>,
 }
@@ -276,6 +282,7 @@ impl PyTracker {
             color,
             min_confidence,
             confidence: None,
+            state: None,
             scratch: Vec::new(),
         })
     }
@@ -294,16 +301,18 @@ impl PyTracker {
         let mut guard = borrow(slf)?;
         let this = &mut *guard;
         this.confidence = None;
+        this.state = None;
         let view = frame_from_array(&arr, this.color, &mut this.scratch)?;
         let tracker = &mut this.tracker;
         py.detach(|| tracker.init(&view, BBox::new(x, y, w, h)))
             .map_err(tracker_err)?;
         this.confidence = Some(1.0);
+        this.state = Some(amcf::TrackState::Tracking);
         Ok(())
     }
 
-    /// Tracks the object into `frame`: returns (ok, (x, y, w, h)). ok is False only when the
-    /// confidence is below min_confidence. Raises ValueError before init() or when the frame
+    /// Tracks the object into `frame`: returns (ok, (x, y, w, h)). ok is False when the state
+    /// is "lost" or the confidence is below min_confidence. Raises ValueError before init() or when the frame
     /// size differs from init's.
     fn update(
         slf: &Bound<'_, Self>,
@@ -320,16 +329,26 @@ impl PyTracker {
         let tracker = &mut this.tracker;
         let track = py.detach(|| tracker.update(&view)).map_err(tracker_err)?;
         this.confidence = Some(track.confidence);
+        this.state = Some(track.state);
         let b = track.bbox;
-        let ok = f64::from(track.confidence) >= this.min_confidence;
+        let ok = track.state != amcf::TrackState::Lost
+            && f64::from(track.confidence) >= this.min_confidence;
         Ok((ok, (b.x, b.y, b.width, b.height)))
     }
 
     /// Confidence of the last frame in [0, 1] (1.0 right after init, None before it): the peak
-    /// of the merged response; below about 0.3 the target is probably lost.
+    /// of the merged response; correctly tracked frames have a median of about 0.4, frames
+    /// without the target about 0.2 (docs/reliability.md).
     #[getter]
     fn confidence(&self) -> Option<f64> {
         self.confidence.map(f64::from)
+    }
+
+    /// The tracker's verdict on the last box: "tracking", "uncertain" or "lost" ("tracking"
+    /// right after init, None before it); thresholds `lost_below` and `uncertain_below`.
+    #[getter]
+    fn state(&self) -> Option<&'static str> {
+        self.state.map(amcf::TrackState::as_str)
     }
 
     /// The current box (x, y, w, h): after init the tracker's initial box, then the last

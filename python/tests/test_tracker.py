@@ -140,6 +140,24 @@ def test_min_confidence_sets_ok():
     assert t.update(frames[1])[0] is True
 
 
+def test_state_and_ok():
+    frames, box = moving_square(4)
+    t = amcf.Tracker(color="rgb")
+    assert t.state is None
+    t.init(frames[0], box)
+    assert t.state == "tracking"
+    ok, _ = t.update(frames[1])
+    assert ok is True and t.state in ("tracking", "uncertain")
+    # Thresholds of 1 make every frame lost: ok is False even with min_confidence 0.
+    t = amcf.Tracker(color="rgb", lost_below=1.0, uncertain_below=1.0)
+    t.init(frames[0], box)
+    ok, _ = t.update(frames[1])
+    assert ok is False and t.state == "lost"
+    assert t.params["lost_below"] == 1.0
+    with pytest.raises(ValueError, match="lost_below"):
+        amcf.Tracker(lost_below=0.5, uncertain_below=0.4)
+
+
 def test_opencv_style_wrapper():
     frames, box = moving_square(6)
     bgr = [f[:, :, ::-1].copy() for f in frames]

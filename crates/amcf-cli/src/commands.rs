@@ -15,7 +15,8 @@ use amcf_eval::metrics::{aggregate, BBox, EvalError, Protocol, SequenceScore};
 use amcf_eval::plots::{precision_plot_with, success_plot_with, timeline_plot, Curve, PlotOptions};
 use amcf_eval::render::{draw_overlay, GifOptions, GifWriter, Overlay};
 use amcf_eval::results::{
-    format_results, write_results, write_tracker_results, FpsLen, FpsLenTable, FPS_LEN_FILE,
+    format_results_with_state, write_results, write_results_with_state, write_tracker_results,
+    FpsLen, FpsLenTable, FPS_LEN_FILE,
 };
 use amcf_eval::runner::{track_sequence, Run, Session};
 use amcf_eval::source::{FrameSelection, Input, Prefetch};
@@ -38,12 +39,25 @@ pub struct TrackerOpts {
     /// Report each box with the size estimated in its own frame (the reference lags one frame).
     #[arg(long)]
     no_size_lag: bool,
+    /// Confidence-gated memory: a frame's view enters the memory only if the frame's confidence
+    /// is at least CONF (0 = the reference's behaviour; see docs/reliability.md).
+    #[arg(long, value_name = "CONF")]
+    gate_memory: Option<f32>,
+    /// Frames whose confidence is below CONF do not update the models (0 = always update).
+    #[arg(long, value_name = "CONF")]
+    gate_update: Option<f32>,
 }
 
 impl TrackerOpts {
     fn params(&self) -> Params {
         let mut p = Params::preset(self.preset).with_variant(self.variant);
         p.report_updated_size = self.no_size_lag;
+        if let Some(c) = self.gate_memory {
+            p.memory_min_confidence = c;
+        }
+        if let Some(c) = self.gate_update {
+            p.update_min_confidence = c;
+        }
         p
     }
 }
@@ -107,6 +121,9 @@ pub struct TrackArgs {
     /// Add the confidence as a fifth column.
     #[arg(long)]
     confidence: bool,
+    /// Add the tracker's state (tracking, uncertain or lost) as the last column.
+    #[arg(long)]
+    state: bool,
     /// Write the tracker's per-frame internals (position, response peak, scale, pHash score,
     /// memory size, gray channel weight) as CSV, in the columns of the reference traces.
     #[arg(long)]
@@ -163,6 +180,7 @@ pub fn track(a: TrackArgs) -> CliResult {
                     .map(BBox::to_array),
                 track: Some(step.bbox.to_array()),
                 confidence: Some(step.confidence),
+                state: Some(step.state),
             };
             r.push(step.number, frame.frame, overlay)?;
         }
@@ -174,13 +192,14 @@ pub fn track(a: TrackArgs) -> CliResult {
     let run = session.finish();
     bar.finish_and_clear();
     let conf = a.confidence.then_some(run.confidence.as_slice());
+    let state = a.state.then_some(run.state.as_slice());
     if let Some(path) = &a.trace {
         std::fs::write(path, amcf_eval::runner::trace_csv(&run))
             .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     }
     match &a.output {
-        Some(path) => write_results(path, &run.boxes, conf)?,
-        None => print!("{}", format_results(&run.boxes, conf)?),
+        Some(path) => write_results_with_state(path, &run.boxes, conf, state)?,
+        None => print!("{}", format_results_with_state(&run.boxes, conf, state)?),
     }
     if !a.quiet && (a.output.is_some() || a.render.is_some()) {
         let dest: Vec<String> = [&a.output, &a.render]
@@ -641,6 +660,7 @@ pub fn demo(a: DemoArgs) -> CliResult {
         .collect();
     let mut boxes = Vec::with_capacity(gt.len());
     let mut confidence = Vec::with_capacity(gt.len());
+    let mut states = Vec::with_capacity(gt.len());
     let mut tracking = std::time::Duration::ZERO;
     for (i, f) in seq.frames.iter().enumerate() {
         let frame = f.as_frame()?;
@@ -654,10 +674,12 @@ pub fn demo(a: DemoArgs) -> CliResult {
                     .unwrap_or(gt[0]),
             );
             confidence.push(1.0);
+            states.push(amcf::TrackState::Tracking);
         } else {
             let t = tracker.update(&frame)?;
             boxes.push(amcf_eval::runner::to_otb(t.bbox));
             confidence.push(t.confidence as f64);
+            states.push(t.state);
         }
         tracking += t0.elapsed();
     }
@@ -695,6 +717,7 @@ pub fn demo(a: DemoArgs) -> CliResult {
                 truth: Some([g.x, g.y, g.w, g.h]),
                 track: Some([b.x, b.y, b.w, b.h]),
                 confidence: Some(confidence[i]),
+                state: Some(states[i]),
             },
         );
         writer.push(&img)?;

@@ -84,6 +84,41 @@ fn track_prints_one_box_per_frame_from_the_ground_truth() {
     assert_eq!(&rows[0][..4], &[31.0, 27.0, 16.0, 16.0]);
     // The square moves 2 px per frame; the tracker follows within a few pixels.
     assert!((rows[5][0] - 41.0).abs() <= 3.0, "{out}");
+    // --state appends the tracking state; the trace has the confidence and state too.
+    let trace = t.path().join("trace.csv");
+    let o = amcf(
+        &[
+            "track",
+            seq.to_str().unwrap(),
+            "--confidence",
+            "--state",
+            "--trace",
+        ],
+        t.path(),
+    );
+    assert!(!o.status.success(), "--trace needs a path");
+    let o = amcf(
+        &[
+            "track",
+            seq.to_str().unwrap(),
+            "--confidence",
+            "--state",
+            "--trace",
+            trace.to_str().unwrap(),
+        ],
+        t.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let with_state = String::from_utf8(o.stdout).unwrap();
+    for (a, b) in with_state.lines().zip(out.lines()) {
+        let (prefix, state) = a.rsplit_once(',').unwrap();
+        assert_eq!(prefix, b);
+        assert!(["tracking", "uncertain", "lost"].contains(&state), "{a}");
+    }
+    assert!(with_state.lines().next().unwrap().ends_with(",1,tracking"));
+    let trace = std::fs::read_to_string(&trace).unwrap();
+    assert!(trace.lines().next().unwrap().ends_with(",confidence,state"));
+    assert_eq!(trace.lines().count(), 7);
 }
 
 #[test]

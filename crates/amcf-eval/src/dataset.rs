@@ -74,6 +74,12 @@ pub(crate) fn parse_rows(
                     .into(),
             });
         }
+        // Result rows may end in the tracker's state word (`amcf track --state`).
+        let line = if allow_confidence {
+            strip_state_word(line)
+        } else {
+            line
+        };
         let mut values = [0.0f64; 5];
         let mut count = 0usize;
         for field in line.split(',') {
@@ -118,6 +124,18 @@ pub(crate) fn parse_rows(
         extra.push((count == 5).then_some(values[4]));
     }
     Ok((boxes, extra))
+}
+
+/// `line` without a trailing `,tracking`, `,uncertain` or `,lost` (or the same after a space or
+/// tab).
+fn strip_state_word(line: &str) -> &str {
+    let cut = line.rfind([',', ' ', '\t']).map_or(0, |i| i + 1);
+    match line[cut..].trim() {
+        "tracking" | "uncertain" | "lost" => {
+            line[..cut].trim_end().trim_end_matches(',').trim_end()
+        }
+        _ => line,
+    }
 }
 
 /// Parses a ground-truth text (one `x,y,w,h` row per frame, see [`parse_rows`] rules); `path`

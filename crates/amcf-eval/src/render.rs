@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use ab_glyph::{Font, FontRef, ScaleFont};
+use amcf::TrackState;
 
 /// An RGB colour.
 pub type Colour = [u8; 3];
@@ -17,6 +18,10 @@ pub type Colour = [u8; 3];
 pub const TRUTH_COLOUR: Colour = [40, 220, 60];
 /// Colour of the tracker's boxes in [`draw_overlay`].
 pub const TRACK_COLOUR: Colour = [235, 40, 40];
+/// Colour of the tracker's box when its state is `uncertain`.
+pub const UNCERTAIN_COLOUR: Colour = [255, 160, 0];
+/// Colour of the tracker's box when its state is `lost`.
+pub const LOST_COLOUR: Colour = [128, 128, 128];
 
 /// An owned RGB image, row-major, 3 interleaved bytes per pixel, no padding.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -320,6 +325,9 @@ pub struct Overlay {
     pub track: Option<[f64; 4]>,
     /// Tracker confidence shown as `conf 0.87`.
     pub confidence: Option<f64>,
+    /// Tracker state: shown after the confidence unless `tracking`; an uncertain box is drawn
+    /// orange, a lost one gray.
+    pub state: Option<TrackState>,
 }
 
 /// Draws the ground truth, the tracker's box and a label like `#123  conf 0.87` in the first
@@ -333,12 +341,21 @@ pub fn draw_overlay(img: &mut RgbFrame, overlay: &Overlay) {
         draw_box(img, b, TRUTH_COLOUR, thickness);
     }
     if let Some(b) = overlay.track {
-        draw_box(img, b, TRACK_COLOUR, thickness);
+        let colour = match overlay.state {
+            Some(TrackState::Uncertain) => UNCERTAIN_COLOUR,
+            Some(TrackState::Lost) => LOST_COLOUR,
+            _ => TRACK_COLOUR,
+        };
+        draw_box(img, b, colour, thickness);
     }
-    let text = match overlay.confidence {
+    let mut text = match overlay.confidence {
         Some(c) if c.is_finite() => format!("#{}  conf {:.2}", overlay.frame, c),
         _ => format!("#{}", overlay.frame),
     };
+    if let Some(s) = overlay.state.filter(|s| *s != TrackState::Tracking) {
+        text.push_str("  ");
+        text.push_str(s.as_str());
+    }
     let pad = (px * 0.25).ceil() as i64;
     let (tw, th) = text_size(&text, px);
     let (bw, bh) = (tw as i64 + 2 * pad, th as i64 + 2 * pad);
@@ -447,8 +464,8 @@ const FIXED_COLOURS: [Colour; 8] = [
     [255, 255, 255],
     TRUTH_COLOUR,
     TRACK_COLOUR,
-    [128, 128, 128],
-    [255, 255, 0],
+    LOST_COLOUR,
+    UNCERTAIN_COLOUR,
     [0, 0, 255],
     [0, 255, 255],
 ];
@@ -735,6 +752,7 @@ mod tests {
                 truth: Some([10.0, 10.0, 20.0, 20.0]),
                 track: None,
                 confidence: Some(0.5),
+                state: None,
             },
         );
     }
@@ -748,6 +766,7 @@ mod tests {
             truth: Some([3.0, 3.0, 40.0, 30.0]),
             track: None,
             confidence: None,
+            state: None,
         };
         draw_overlay(&mut img, &o);
         let white_right = (100..200).any(|x| (0..30).any(|y| img.pixel(x, y) == Some([255; 3])));

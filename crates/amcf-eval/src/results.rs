@@ -1,10 +1,12 @@
-//! Tracker result files `<dir>/<tracker>/<seq>.txt` (one `x,y,w,h[,confidence]` line per frame,
+//! Tracker result files `<dir>/<tracker>/<seq>.txt` (one `x,y,w,h[,confidence][,state]` line per frame,
 //! row 1 = the initial frame) and the per-sequence `fps_len.json` table (evaluation-protocol.md
 //! §5, §8, §9).
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+
+use amcf::TrackState;
 
 use crate::dataset::{parse_rows, read_text};
 use crate::metrics::{BBox, EvalError, Result};
@@ -45,11 +47,24 @@ pub fn read_results(path: &Path) -> Result<Vec<BBox>> {
 /// Formats boxes as result lines `x,y,w,h` (or `x,y,w,h,c` with a confidence per box), with
 /// the shortest decimal form that reads back to the same `f64` (NaN as `NaN`).
 pub fn format_results(boxes: &[BBox], confidence: Option<&[f64]>) -> Result<String> {
-    if let Some(c) = confidence {
-        if c.len() != boxes.len() {
+    format_results_with_state(boxes, confidence, None)
+}
+
+/// [`format_results`] with an optional last column holding each frame's tracking state
+/// (`tracking`, `uncertain` or `lost`); the readers of this module skip it.
+pub fn format_results_with_state(
+    boxes: &[BBox],
+    confidence: Option<&[f64]>,
+    state: Option<&[TrackState]>,
+) -> Result<String> {
+    for len in [confidence.map(<[f64]>::len), state.map(<[TrackState]>::len)]
+        .into_iter()
+        .flatten()
+    {
+        if len != boxes.len() {
             return Err(EvalError::ConfidenceLength {
                 boxes: boxes.len(),
-                confidence: c.len(),
+                confidence: len,
             });
         }
     }
@@ -60,6 +75,9 @@ pub fn format_results(boxes: &[BBox], confidence: Option<&[f64]>) -> Result<Stri
         if let Some(c) = confidence {
             let _ = write!(out, ",{}", c[i]);
         }
+        if let Some(s) = state {
+            let _ = write!(out, ",{}", s[i]);
+        }
         out.push('\n');
     }
     Ok(out)
@@ -68,7 +86,17 @@ pub fn format_results(boxes: &[BBox], confidence: Option<&[f64]>) -> Result<Stri
 /// Writes a result file, creating its folder; the file is replaced atomically (written beside
 /// it, then renamed).
 pub fn write_results(path: &Path, boxes: &[BBox], confidence: Option<&[f64]>) -> Result<()> {
-    let text = format_results(boxes, confidence)?;
+    write_results_with_state(path, boxes, confidence, None)
+}
+
+/// [`write_results`] with the optional state column of [`format_results_with_state`].
+pub fn write_results_with_state(
+    path: &Path,
+    boxes: &[BBox],
+    confidence: Option<&[f64]>,
+    state: Option<&[TrackState]>,
+) -> Result<()> {
+    let text = format_results_with_state(boxes, confidence, state)?;
     write_atomic(path, text.as_bytes())
 }
 
@@ -206,6 +234,28 @@ mod tests {
         assert_eq!(read_results(&path).unwrap(), boxes[..2]);
         let (_, c) = parse_results_with_confidence(&text, &path).unwrap();
         assert_eq!(c, vec![Some(1.0), Some(0.25)]);
+
+        // The state column is written last and skipped by the readers.
+        let states = [TrackState::Tracking, TrackState::Lost];
+        write_results_with_state(&path, &boxes[..2], Some(&conf[..2]), Some(&states)).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(
+            text,
+            "393,328,155,319,1,tracking\n-29.5,0.1,0.001,1234.5678901234,0.25,lost\n"
+        );
+        assert_eq!(read_results(&path).unwrap(), boxes[..2]);
+        let (_, c) = parse_results_with_confidence(&text, &path).unwrap();
+        assert_eq!(c, vec![Some(1.0), Some(0.25)]);
+        let no_conf = format_results_with_state(&boxes[..1], None, Some(&states[1..])).unwrap();
+        assert_eq!(no_conf, "393,328,155,319,lost\n");
+        assert_eq!(parse_results(&no_conf, &path).unwrap(), boxes[..1]);
+        assert_eq!(
+            parse_results("1 2 3 4 0.5 uncertain\n", &path).unwrap(),
+            vec![BBox::new(1.0, 2.0, 3.0, 4.0)]
+        );
+        // Only a known state word is skipped, and never in ground truth.
+        assert!(parse_results("1,2,3,4,gone\n", &path).is_err());
+        assert!(crate::dataset::parse_groundtruth("1,2,3,4,lost\n", &path).is_err());
         assert!(matches!(
             format_results(&boxes, Some(&conf[..1])),
             Err(EvalError::ConfidenceLength {

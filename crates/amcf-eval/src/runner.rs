@@ -5,7 +5,7 @@
 
 use std::time::{Duration, Instant};
 
-use amcf::{FrameInfo, Params, Tracker};
+use amcf::{FrameInfo, Params, TrackState, Tracker};
 
 use crate::dataset::Sequence;
 use crate::metrics::{BBox, EvalError, Result};
@@ -32,6 +32,8 @@ pub struct Run {
     pub boxes: Vec<BBox>,
     /// One confidence per frame (1 for the initial frame).
     pub confidence: Vec<f64>,
+    /// One tracking state per frame (`Tracking` for the initial frame).
+    pub state: Vec<TrackState>,
     /// The tracker's internals after every frame (for traces and debugging).
     pub info: Vec<FrameInfo>,
     /// Time spent in `init` and `update`.
@@ -62,6 +64,8 @@ pub struct Step {
     pub bbox: BBox,
     /// The tracker's confidence (1 for the initial frame).
     pub confidence: f64,
+    /// The tracker's verdict on the box (`Tracking` for the initial frame).
+    pub state: TrackState,
 }
 
 /// A run in progress, fed one frame at a time by a caller that owns the frame loop (to draw
@@ -90,6 +94,7 @@ impl Session {
                 frames: Vec::new(),
                 boxes: Vec::new(),
                 confidence: Vec::new(),
+                state: Vec::new(),
                 info: Vec::new(),
                 tracking_time: Duration::ZERO,
                 total_time: Duration::ZERO,
@@ -107,18 +112,19 @@ impl Session {
             source,
         };
         let t0 = Instant::now();
-        let (bbox, confidence) = if self.run.boxes.is_empty() {
+        let (bbox, confidence, state) = if self.run.boxes.is_empty() {
             self.tracker.init(&view, from_otb(self.init)).map_err(err)?;
             let b = self.tracker.bbox().map(to_otb).unwrap_or(self.init);
-            (b, 1.0)
+            (b, 1.0, TrackState::Tracking)
         } else {
             let t = self.tracker.update(&view).map_err(err)?;
-            (to_otb(t.bbox), t.confidence as f64)
+            (to_otb(t.bbox), t.confidence as f64, t.state)
         };
         self.run.tracking_time += t0.elapsed();
         self.run.frames.push(frame.number);
         self.run.boxes.push(bbox);
         self.run.confidence.push(confidence);
+        self.run.state.push(state);
         self.run
             .info
             .push(self.tracker.frame_info().copied().unwrap_or_default());
@@ -126,6 +132,7 @@ impl Session {
             number: frame.number,
             bbox,
             confidence,
+            state,
         })
     }
 
@@ -197,9 +204,15 @@ pub fn track_sequence(
 pub fn trace_csv(run: &Run) -> String {
     use std::fmt::Write as _;
     let mut out = String::from(
-        "frame,x,y,w,h,pos_y,pos_x,peak_row,peak_col,peak_value,scale_idx,scale_factor,dif_score,view_selected,num_view,chann_w_gray\n",
+        "frame,x,y,w,h,pos_y,pos_x,peak_row,peak_col,peak_value,scale_idx,scale_factor,dif_score,view_selected,num_view,chann_w_gray,psr,apce,confidence,state\n",
     );
-    for ((b, i), n) in run.boxes.iter().zip(&run.info).zip(&run.frames) {
+    let rows = run
+        .boxes
+        .iter()
+        .zip(&run.info)
+        .zip(&run.frames)
+        .zip(run.confidence.iter().zip(&run.state));
+    for (((b, i), n), (c, st)) in rows {
         let (pr, pc) = i
             .peak
             .map(|(r, c)| ((r + 1).to_string(), (c + 1).to_string()))
@@ -215,7 +228,7 @@ pub fn trace_csv(run: &Run) -> String {
             .unwrap_or("NaN".into());
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             n,
             b.x,
             b.y,
@@ -231,7 +244,11 @@ pub fn trace_csv(run: &Run) -> String {
             i.dif_score,
             u8::from(i.view_selected),
             i.num_view,
-            i.gray_weight
+            i.gray_weight,
+            i.response.psr,
+            i.response.apce,
+            c,
+            st
         );
     }
     out

@@ -903,6 +903,7 @@ mod tests {
             truth: None,
             track: Some([101.0, 101.0, 40.0, 40.0]),
             confidence: Some(0.5),
+            state: None,
         };
         let rgb = OwnedFrame::new(320, 240, PixelFormat::Rgb8, vec![0; 320 * 240 * 3]).unwrap();
         let gray = OwnedFrame::new(320, 240, PixelFormat::Gray8, vec![0; 320 * 240]).unwrap();

@@ -116,6 +116,12 @@ impl std::fmt::Display for Variant {
     }
 }
 
+/// Default of [`Params::lost_below`]: flags 72% of target-absent frames and 1.7% of correctly
+/// tracked ones on the shared sequences (docs/reliability.md).
+pub const LOST_BELOW: f32 = 0.22;
+/// Default of [`Params::uncertain_below`].
+pub const UNCERTAIN_BELOW: f32 = 0.30;
+
 /// All hyper-parameters. `Params::default()` is the reference's shipped configuration (UAVDT).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Params {
@@ -176,6 +182,17 @@ pub struct Params {
     /// target it can report boxes wholly outside the image (OTB Jogging-1 from frame 104); on
     /// tracked targets the two agree. `false` replicates the reference.
     pub keep_centre_in_frame: bool,
+    /// [`Track::state`](crate::Track) is `Lost` when the confidence is below this (calibrated on
+    /// the shared sequences, docs/reliability.md).
+    pub lost_below: f32,
+    /// [`Track::state`](crate::Track) is `Uncertain` when the confidence is below this (and not lost).
+    pub uncertain_below: f32,
+    /// Confidence-gated memory (the paper's future work): a frame's view may enter the memory
+    /// only when the frame's confidence is at least this. 0 replicates the reference.
+    pub memory_min_confidence: f32,
+    /// Frames whose confidence is below this do not update the models (filter, channel weights,
+    /// colour histograms, scale filter). 0 replicates the reference.
+    pub update_min_confidence: f32,
 }
 
 impl Default for Params {
@@ -219,6 +236,10 @@ impl Params {
             memory_numerator: MemoryNumerator::NewestOnly,
             report_updated_size: false,
             keep_centre_in_frame: true,
+            lost_below: LOST_BELOW,
+            uncertain_below: UNCERTAIN_BELOW,
+            memory_min_confidence: 0.0,
+            update_min_confidence: 0.0,
         }
     }
 
@@ -254,6 +275,19 @@ impl Params {
         }
         if !unit(self.merge_factor) {
             return bad("merge_factor", "must lie in [0, 1]");
+        }
+        for (name, v) in [
+            ("lost_below", self.lost_below),
+            ("uncertain_below", self.uncertain_below),
+            ("memory_min_confidence", self.memory_min_confidence),
+            ("update_min_confidence", self.update_min_confidence),
+        ] {
+            if !unit(v) {
+                return bad(name, "must lie in [0, 1]");
+            }
+        }
+        if self.lost_below > self.uncertain_below {
+            return bad("lost_below", "must not exceed uncertain_below");
         }
         for (name, v) in [
             ("lambda1", self.lambda1),

@@ -16,6 +16,7 @@ use crate::labels::{gaussian_response, hann2d, view_label_params};
 use crate::memory::Memory;
 use crate::params::Params;
 use crate::phash::{difference_score, hash_size, PerceptualHash};
+use crate::reliability::{ResponseStats, TrackState};
 use crate::scale::ScaleFilter;
 
 /// Frames smaller than this on either side are rejected.
@@ -83,8 +84,12 @@ pub struct Track {
     pub bbox: BBox,
     /// How sure the tracker is, in `[0, 1]`: the peak of the merged response
     /// `0.7·R_cf + 0.3·R_colour` clamped to `[0, 1]`. A perfect match of the learnt template
-    /// and colour model gives about 1; values below ~0.3 mean the target is probably lost.
+    /// and colour model gives about 1; on the shared sequences correctly tracked frames have a
+    /// median of 0.40 and frames without the target 0.20 (docs/reliability.md).
     pub confidence: f32,
+    /// The tracker's verdict on this box, from `confidence` and the thresholds
+    /// [`Params::lost_below`] and [`Params::uncertain_below`].
+    pub state: TrackState,
 }
 
 /// Internals of the last processed frame, as the reference's traces record them.
@@ -110,6 +115,8 @@ pub struct FrameInfo {
     pub num_view: usize,
     /// Weight of the gray channel.
     pub gray_weight: f32,
+    /// Sharpness of the merged response (detection frames only).
+    pub response: ResponseStats,
 }
 
 /// The AMCF tracker. Create it once, [`init`](Tracker::init) it on the first frame with a box,
@@ -174,7 +181,7 @@ impl Tracker {
         check_frame(frame)?;
         check_box(frame, &bbox)?;
         let mut state = Box::new(State::new(&self.params, frame, &bbox)?);
-        state.train(&self.params, frame, true);
+        state.train(&self.params, frame, None);
         state.last_box = state.current_box(state.areas.target_sz);
         state.info.frame = 1;
         self.state = Some(state);
@@ -193,8 +200,15 @@ impl Tracker {
                 height: frame.height(),
             });
         }
-        let track = state.detect(&self.params, frame);
-        state.train(&self.params, frame, false);
+        let p = &self.params;
+        let track = state.detect(p, frame);
+        if track.confidence >= p.update_min_confidence {
+            state.train(p, frame, Some(track.confidence));
+        } else {
+            // No model update on a frame the tracker does not trust (LMCF-style gating).
+            state.info.view_selected = false;
+            state.info.pos = state.pos;
+        }
         state.info.frame += 1;
         state.last_box = track.bbox;
         Ok(track)
@@ -303,6 +317,8 @@ struct State {
     resp_crop: ImageBuf<f32>,
     resp_cf: ImageBuf<f32>,
     resp_pwp: Vec<f32>,
+    /// The merged response `0.7·R_cf + 0.3·R_colour` (§12), row-major `norm_delta_area²`.
+    resp_merged: Vec<f32>,
     peaks: Vec<f32>,
     last_box: BBox,
     info: FrameInfo,
@@ -397,6 +413,7 @@ impl State {
             resp_crop: ImageBuf::new(crop_n, crop_n, 1),
             resp_cf: ImageBuf::new(delta, delta, 1),
             resp_pwp: Vec::new(),
+            resp_merged: vec![0.0; delta * delta],
             peaks: vec![0.0; CHANNELS],
             last_box: BBox::new(0.0, 0.0, 0.0, 0.0),
             info: FrameInfo {
@@ -512,6 +529,7 @@ impl State {
                 let i = r * delta + c;
                 let v = wcf * (self.resp_cf.data[i] * d)
                     + wpwp * self.resp_pwp.get(i).copied().unwrap_or(0.0);
+                self.resp_merged[i] = v;
                 if v > best_v {
                     best_v = v;
                     best = (r, c);
@@ -546,6 +564,7 @@ impl State {
         }
         self.info.peak = Some(best);
         self.info.peak_value = best_v;
+        self.info.response = ResponseStats::of_map(&self.resp_merged, delta, best);
         self.info.scale_index = Some(index);
         self.info.scale_factor = self.scale_factor;
         let bbox = if p.report_updated_size {
@@ -558,7 +577,18 @@ impl State {
         } else {
             0.0
         };
-        Track { bbox, confidence }
+        let state = if confidence < p.lost_below {
+            TrackState::Lost
+        } else if confidence < p.uncertain_below {
+            TrackState::Uncertain
+        } else {
+            TrackState::Tracking
+        };
+        Track {
+            bbox,
+            confidence,
+            state,
+        }
     }
 
     /// `cropFilterResponse` (§12) of the response plane into `resp_crop`.
@@ -566,8 +596,10 @@ impl State {
         crop_filter_response(&self.resp_plane, self.cf, &mut self.resp_crop);
     }
 
-    /// Training (§4.2 steps 11-17) at the current position and scale.
-    fn train(&mut self, p: &Params, frame: &Frame, first: bool) {
+    /// Training (§4.2 steps 11-17) at the current position and scale; `confidence` is that of
+    /// this frame's detection (`None` on the first frame).
+    fn train(&mut self, p: &Params, frame: &Frame, confidence: Option<f32>) {
+        let first = confidence.is_none();
         let bins = self.bins;
         // Context term λ3·Σ_d |b̂_d|² (§10).
         self.den_extra.iter_mut().for_each(|v| *v = 0.0);
@@ -597,7 +629,8 @@ impl State {
             }
             let score = difference_score(&self.hash, self.memory.last_hash());
             self.info.dif_score = score;
-            if score > p.view_threshold {
+            let trusted = confidence.map_or(true, |c| c >= p.memory_min_confidence);
+            if score > p.view_threshold && trusted {
                 self.memory.select(&self.x_spec, &self.hash);
                 self.info.view_selected = true;
             }
