@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 use amcf::{Params, Preset, Variant};
-use amcf_eval::dataset::read_groundtruth;
+use amcf_eval::dataset::{read_groundtruth, OwnedFrame};
 use amcf_eval::evaluate::{
     parse_protocol, protocol_name, score_result, score_results_dir, tracker_dirs, EvalJson,
     EvalMeanJson, EvalSequenceJson, ScoreJson, Suite, TrackerJson, TrackerReport,
@@ -19,7 +19,7 @@ use amcf_eval::results::{
     FpsLen, FpsLenTable, FPS_LEN_FILE,
 };
 use amcf_eval::runner::{track_sequence, Run, Session};
-use amcf_eval::source::{FrameSelection, Input, Prefetch};
+use amcf_eval::source::{FrameSelection, Input, Prefetch, SourceFrame};
 use amcf_eval::synthetic::SyntheticSequence;
 use amcf_eval::video::RenderThread;
 use clap::Args;
@@ -651,38 +651,24 @@ pub fn demo(a: DemoArgs) -> CliResult {
     let seq = SyntheticSequence::demo(a.seed);
     std::fs::create_dir_all(&a.out)
         .map_err(|e| format!("cannot create {}: {e}", a.out.display()))?;
-    let params = a.tracker.params();
-    let mut tracker = amcf::Tracker::new(params)?;
     let gt: Vec<BBox> = seq
         .ground_truth
         .iter()
         .map(|g| BBox::new(g[0], g[1], g[2], g[3]))
         .collect();
-    let mut boxes = Vec::with_capacity(gt.len());
-    let mut confidence = Vec::with_capacity(gt.len());
-    let mut states = Vec::with_capacity(gt.len());
-    let mut tracking = std::time::Duration::ZERO;
+    // The synthetic frames go through the same runner as a folder's, so the timing and the
+    // rows are those of `amcf track`.
+    let mut session = Session::new("synthetic", &a.tracker.params(), gt[0])?;
     for (i, f) in seq.frames.iter().enumerate() {
-        let frame = f.as_frame()?;
-        let t0 = std::time::Instant::now();
-        if i == 0 {
-            tracker.init(&frame, amcf_eval::runner::from_otb(gt[0]))?;
-            boxes.push(
-                tracker
-                    .bbox()
-                    .map(amcf_eval::runner::to_otb)
-                    .unwrap_or(gt[0]),
-            );
-            confidence.push(1.0);
-            states.push(amcf::TrackState::Tracking);
-        } else {
-            let t = tracker.update(&frame)?;
-            boxes.push(amcf_eval::runner::to_otb(t.bbox));
-            confidence.push(t.confidence as f64);
-            states.push(t.state);
-        }
-        tracking += t0.elapsed();
+        let frame = OwnedFrame::new(f.width, f.height, amcf::PixelFormat::Rgb8, f.data.clone())
+            .ok_or("the synthetic frame has an inconsistent size")?;
+        session.track(&SourceFrame {
+            number: i + 1,
+            frame,
+        })?;
     }
+    let run = session.finish();
+    let (boxes, confidence, states) = (&run.boxes, &run.confidence, &run.state);
     let suite = Suite {
         root: a.out.clone(),
         entries: vec![amcf_eval::evaluate::Entry {
@@ -693,7 +679,7 @@ pub fn demo(a: DemoArgs) -> CliResult {
         length_rule: amcf_eval::dataset::LengthRule::AnnotationRows,
         benchmark: None,
     };
-    let rep = score_result(&suite, &suite.entries[0], &boxes, None, Protocol::OtbMatlab)?;
+    let rep = score_result(&suite, &suite.entries[0], boxes, None, Protocol::OtbMatlab)?;
     let report = TrackerReport {
         name: "AMCF".into(),
         overall: aggregate(&[rep.score], Protocol::OtbMatlab)?,
@@ -723,9 +709,9 @@ pub fn demo(a: DemoArgs) -> CliResult {
         writer.push(&img)?;
     }
     writer.finish()?;
-    write_results(&a.out.join("demo.txt"), &boxes, Some(&confidence))?;
+    write_results(&a.out.join("demo.txt"), boxes, Some(confidence))?;
     draw_plots(&a.out, "the synthetic demo sequence", &[&report], "AMCF")?;
-    let fps = boxes.len() as f64 / tracking.as_secs_f64().max(1e-12);
+    let fps = run.fps();
     println!(
         "synthetic sequence: {} frames {}x{}, P@20 {:.3}, AUC {:.3}, {:.0} FPS",
         boxes.len(),
