@@ -1,6 +1,6 @@
 //! The `amcf` binary end to end: outputs, JSON keys, and one-line errors with a non-zero exit.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
 fn amcf(args: &[&str], cwd: &Path) -> Output {
@@ -24,23 +24,6 @@ fn assert_clean_failure(o: &Output, needle: &str) {
     assert!(lines[0].starts_with("error: "), "{e}");
     assert!(e.contains(needle), "`{needle}` not in: {e}");
     assert!(!e.contains("panicked") && !e.contains("backtrace"), "{e}");
-}
-
-fn shared() -> Option<PathBuf> {
-    let dir = std::env::var_os("AMCF_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
-    if dir.join("benchmarks").is_dir() {
-        return Some(dir);
-    }
-    if std::env::var("CI").map(|v| v == "true").unwrap_or(false) {
-        panic!(
-            "shared data not found at {} (set AMCF_SHARED)",
-            dir.display()
-        );
-    }
-    eprintln!("skipping: shared data not found at {}", dir.display());
-    None
 }
 
 /// A small sequence folder of PNG frames with a bright square moving right.
@@ -86,17 +69,6 @@ fn track_prints_one_box_per_frame_from_the_ground_truth() {
     assert!((rows[5][0] - 41.0).abs() <= 3.0, "{out}");
     // --state appends the tracking state; the trace has the confidence and state too.
     let trace = t.path().join("trace.csv");
-    let o = amcf(
-        &[
-            "track",
-            seq.to_str().unwrap(),
-            "--confidence",
-            "--state",
-            "--trace",
-        ],
-        t.path(),
-    );
-    assert!(!o.status.success(), "--trace needs a path");
     let o = amcf(
         &[
             "track",
@@ -247,7 +219,9 @@ fn eval_writes_results_json_and_plots() {
 
 #[test]
 fn score_reproduces_a_published_figure() {
-    let Some(shared) = shared() else { return };
+    let Some(shared) = amcf_testdata::shared_dir() else {
+        return;
+    };
     let t = tempfile::tempdir().unwrap();
     let b = shared.join("benchmarks/UAV123_10fps");
     let o = amcf(

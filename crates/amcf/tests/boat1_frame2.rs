@@ -21,18 +21,7 @@ use amcf::memory::Memory;
 use amcf::params::{MemoryNumerator, Params};
 
 fn fixtures() -> Option<PathBuf> {
-    let dir = std::env::var_os("AMCF_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"))
-        .join("fixtures/frame1");
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    if std::env::var("CI").map(|v| v == "true").unwrap_or(false) {
-        panic!("fixtures not found at {} (set AMCF_SHARED)", dir.display());
-    }
-    eprintln!("skipping: fixtures not found at {}", dir.display());
-    None
+    amcf_testdata::shared_path("fixtures/frame1")
 }
 
 fn f32s(dir: &Path, name: &str) -> Vec<f32> {
