@@ -648,30 +648,8 @@ pub fn write_gif(frames: &[RgbFrame], path: &Path, opts: GifOptions) -> Result<(
 mod tests {
     use super::*;
 
-    /// A fresh directory under the system temp dir, removed when a test passes (kept for
-    /// inspection when it fails).
-    struct TestDir(PathBuf);
-
-    impl std::ops::Deref for TestDir {
-        type Target = Path;
-        fn deref(&self) -> &Path {
-            &self.0
-        }
-    }
-
-    impl Drop for TestDir {
-        fn drop(&mut self) {
-            if !std::thread::panicking() {
-                let _ = std::fs::remove_dir_all(&self.0);
-            }
-        }
-    }
-
-    fn test_dir(name: &str) -> TestDir {
-        let dir = std::env::temp_dir().join(format!("amcf-render-{}-{}", name, std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).expect("create test dir");
-        TestDir(dir)
+    fn test_dir(name: &str) -> amcf_testdata::TestDir {
+        amcf_testdata::TestDir::new(&format!("render-{name}"))
     }
 
     const RED: Colour = [255, 0, 0];

@@ -775,22 +775,7 @@ mod ffmpeg {
 mod tests {
     use super::*;
 
-    struct TempDir(PathBuf);
-
-    impl TempDir {
-        fn new(tag: &str) -> Self {
-            let d = std::env::temp_dir().join(format!("amcf-video-{tag}-{}", std::process::id()));
-            let _ = std::fs::remove_dir_all(&d);
-            std::fs::create_dir_all(&d).unwrap();
-            Self(d)
-        }
-    }
-
-    impl Drop for TempDir {
-        fn drop(&mut self) {
-            let _ = std::fs::remove_dir_all(&self.0);
-        }
-    }
+    use amcf_testdata::TestDir;
 
     /// A 64x48 frame with a moving bright square.
     fn frame(k: usize) -> RgbFrame {
@@ -818,8 +803,8 @@ mod tests {
 
     #[test]
     fn gif_sink_writes_a_decodable_animation() {
-        let tmp = TempDir::new("gif");
-        let path = tmp.0.join("out.gif");
+        let tmp = TestDir::new("video-gif");
+        let path = tmp.join("out.gif");
         let mut sink = FrameSink::create(&path, 64, 48, 10.0).unwrap();
         for k in 0..5 {
             sink.push(k + 1, &frame(k)).unwrap();
@@ -844,8 +829,8 @@ mod tests {
 
     #[test]
     fn png_sink_names_frames_by_number() {
-        let tmp = TempDir::new("png");
-        let dir = tmp.0.join("frames");
+        let tmp = TestDir::new("video-png");
+        let dir = tmp.join("frames");
         let mut sink = FrameSink::create(&dir, 64, 48, 25.0).unwrap();
         for (k, number) in [1usize, 4, 7].iter().enumerate() {
             sink.push(*number, &frame(k)).unwrap();
@@ -864,8 +849,8 @@ mod tests {
 
     #[test]
     fn render_thread_writes_what_was_pushed_and_reports_errors() {
-        let tmp = TempDir::new("thread");
-        let dir = tmp.0.join("frames");
+        let tmp = TestDir::new("video-thread");
+        let dir = tmp.join("frames");
         let mut r = RenderThread::spawn(&dir, 10.0, 1).unwrap();
         let blank = |v: u8| OwnedFrame::new(64, 48, PixelFormat::Gray8, vec![v; 64 * 48]).unwrap();
         for n in [2, 3, 5] {
@@ -883,8 +868,8 @@ mod tests {
         }
         assert!(!dir.join("000001.png").exists());
         // A sink that cannot be created: the error comes back from `push` or `finish`.
-        std::fs::write(tmp.0.join("file"), b"").unwrap();
-        let mut r = RenderThread::spawn(&tmp.0.join("file"), 10.0, 1).unwrap();
+        std::fs::write(tmp.join("file"), b"").unwrap();
+        let mut r = RenderThread::spawn(&tmp.join("file"), 10.0, 1).unwrap();
         let mut result = Ok(());
         for n in 1..=4 {
             result = r.push(n, blank(0), Overlay::default());
@@ -928,8 +913,8 @@ mod tests {
             RenderKind::supported(Path::new("x.gif")).unwrap(),
             RenderKind::Gif
         );
-        let tmp = TempDir::new("nofeature");
-        let e = FrameSink::create(&tmp.0.join("out.mp4"), 64, 48, 25.0)
+        let tmp = TestDir::new("video-nofeature");
+        let e = FrameSink::create(&tmp.join("out.mp4"), 64, 48, 25.0)
             .err()
             .unwrap();
         assert!(matches!(e, EvalError::VideoUnsupported { .. }), "{e}");
@@ -939,9 +924,9 @@ mod tests {
     #[test]
     fn video_writer_output_reads_back() {
         use crate::source::FrameSelection;
-        let tmp = TempDir::new("mp4");
+        let tmp = TestDir::new("video-mp4");
         for ext in ["mp4", "mkv", "avi"] {
-            let path = tmp.0.join(format!("out.{ext}"));
+            let path = tmp.join(format!("out.{ext}"));
             // Odd width: the last column is dropped.
             let mut sink = FrameSink::create(&path, 65, 48, 10.0).unwrap();
             let frames: Vec<RgbFrame> = (0..12)
@@ -1005,26 +990,26 @@ mod tests {
     #[test]
     fn garbage_and_truncated_videos_are_clean_errors() {
         use crate::source::FrameSelection;
-        let tmp = TempDir::new("corrupt");
-        let junk = tmp.0.join("junk.mp4");
+        let tmp = TestDir::new("video-corrupt");
+        let junk = tmp.join("junk.mp4");
         std::fs::write(&junk, vec![0x5a; 10_000]).unwrap();
         let e = probe(&junk).unwrap_err();
         assert!(matches!(e, EvalError::Video { .. }), "{e}");
         assert!(e.to_string().contains("junk.mp4"), "{e}");
-        let empty = tmp.0.join("empty.mkv");
+        let empty = tmp.join("empty.mkv");
         std::fs::write(&empty, b"").unwrap();
         assert!(matches!(probe(&empty), Err(EvalError::Video { .. })));
         // A real clip cut in half (the MP4 index is at the end, so it cannot even be opened),
         // and an MKV cut in half (opens, decodes what is there).
         for ext in ["mp4", "mkv"] {
-            let path = tmp.0.join(format!("whole.{ext}"));
+            let path = tmp.join(format!("whole.{ext}"));
             let mut sink = FrameSink::create(&path, 64, 48, 10.0).unwrap();
             for k in 0..12 {
                 sink.push(k + 1, &frame(k)).unwrap();
             }
             sink.finish().unwrap();
             let bytes = std::fs::read(&path).unwrap();
-            let cut = tmp.0.join(format!("cut.{ext}"));
+            let cut = tmp.join(format!("cut.{ext}"));
             std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
             match VideoSource::open(&cut, FrameSelection::ALL) {
                 Err(e) => assert!(matches!(e, EvalError::Video { .. }), "{e}"),

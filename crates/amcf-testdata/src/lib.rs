@@ -108,6 +108,33 @@ pub fn temp_dir(tag: &str) -> PathBuf {
     d
 }
 
+/// A fresh temp folder, removed when dropped unless the thread is panicking (a failed test
+/// leaves it for inspection).
+#[derive(Debug)]
+pub struct TestDir(PathBuf);
+
+impl TestDir {
+    /// A fresh, empty folder for `tag` (see [`temp_dir`]).
+    pub fn new(tag: &str) -> Self {
+        TestDir(temp_dir(tag))
+    }
+}
+
+impl std::ops::Deref for TestDir {
+    type Target = std::path::Path;
+    fn deref(&self) -> &std::path::Path {
+        &self.0
+    }
+}
+
+impl Drop for TestDir {
+    fn drop(&mut self) {
+        if !std::thread::panicking() {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -126,5 +153,11 @@ mod tests {
         assert_eq!(d, again);
         assert!(!again.join("x").exists());
         std::fs::remove_dir_all(again).unwrap();
+        let kept = {
+            let t = TestDir::new("drop");
+            std::fs::write(t.join("y"), b"2").unwrap();
+            t.to_path_buf()
+        };
+        assert!(!kept.exists(), "removed on drop");
     }
 }
