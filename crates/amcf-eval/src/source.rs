@@ -461,23 +461,7 @@ mod tests {
     use super::*;
     use amcf::PixelFormat;
 
-    /// A temp folder removed on drop.
-    struct TempDir(PathBuf);
-
-    impl TempDir {
-        fn new(tag: &str) -> Self {
-            let d = std::env::temp_dir().join(format!("amcf-source-{tag}-{}", std::process::id()));
-            let _ = std::fs::remove_dir_all(&d);
-            std::fs::create_dir_all(&d).unwrap();
-            Self(d)
-        }
-    }
-
-    impl Drop for TempDir {
-        fn drop(&mut self) {
-            let _ = std::fs::remove_dir_all(&self.0);
-        }
-    }
+    use amcf_testdata::TestDir;
 
     /// Writes `n` gray 4x3 PNG frames whose pixels all equal the frame number, as `img/N.png`.
     fn numbered_sequence(dir: &Path, n: usize) -> Sequence {
@@ -527,8 +511,8 @@ mod tests {
 
     #[test]
     fn folder_start_end_stride_pick_the_right_frames() {
-        let tmp = TempDir::new("select");
-        let seq = numbered_sequence(&tmp.0, 12);
+        let tmp = TestDir::new("source-select");
+        let seq = numbered_sequence(&tmp, 12);
         let all = FolderSource::new(&seq, FrameSelection::ALL).unwrap();
         assert_eq!(all.len(), 12);
         assert_eq!(numbers(all), (1..=12).collect::<Vec<_>>());
@@ -555,7 +539,7 @@ mod tests {
             "{e}"
         );
         // Through `Input`, with and without prefetching.
-        let input = Input::open(&tmp.0).unwrap();
+        let input = Input::open(&tmp).unwrap();
         assert!(!input.is_video());
         let sel = FrameSelection::new(1, None, 5).unwrap();
         assert_eq!(input.selected_count(sel), Some(3));
@@ -566,33 +550,33 @@ mod tests {
 
     #[test]
     fn plain_folder_of_frames_is_an_input() {
-        let tmp = TempDir::new("plain");
-        numbered_sequence(&tmp.0, 3);
-        let img = tmp.0.join(IMAGE_DIR);
+        let tmp = TestDir::new("source-plain");
+        numbered_sequence(&tmp, 3);
+        let img = tmp.join(IMAGE_DIR);
         std::fs::write(img.join(GROUNDTRUTH_FILE), "1,1,2,2\n1,1,2,2\n2,1,2,2\n").unwrap();
         let input = Input::open(&img).unwrap();
         assert_eq!(input.frame_count, Some(3));
         assert_eq!(input.groundtruth.as_ref().map(|g| g[2].x), Some(2.0));
         let got = numbers(input.frames(FrameSelection::ALL, 0).unwrap());
         assert_eq!(got, [1, 2, 3]);
-        let empty = TempDir::new("empty");
-        let e = Input::open(&empty.0).unwrap_err();
+        let empty = TestDir::new("source-empty");
+        let e = Input::open(&empty).unwrap_err();
         assert!(matches!(e, EvalError::MissingFolder { .. }), "{e}");
-        let e = Input::open(&empty.0.join("nothing.mp4")).unwrap_err();
+        let e = Input::open(&empty.join("nothing.mp4")).unwrap_err();
         assert!(matches!(e, EvalError::MissingFile { .. }), "{e}");
     }
 
     #[test]
     fn prefetch_yields_the_same_frames_in_order() {
-        let tmp = TempDir::new("prefetch");
-        let seq = numbered_sequence(&tmp.0, 9);
+        let tmp = TestDir::new("source-prefetch");
+        let seq = numbered_sequence(&tmp, 9);
         let plain: Vec<SourceFrame> = FolderSource::new(&seq, FrameSelection::ALL)
             .unwrap()
             .map(|f| f.unwrap())
             .collect();
         for capacity in [1, 3, 100] {
             let src = FolderSource::new(&seq, FrameSelection::ALL).unwrap();
-            let pre: Vec<SourceFrame> = Prefetch::new(&tmp.0, capacity, src)
+            let pre: Vec<SourceFrame> = Prefetch::new(&tmp, capacity, src)
                 .unwrap()
                 .map(|f| f.unwrap())
                 .collect();
@@ -600,22 +584,22 @@ mod tests {
         }
         // Stopping early (dropping a prefetcher blocked on a full channel) ends its thread.
         let src = FolderSource::new(&seq, FrameSelection::ALL).unwrap();
-        let mut pre = Prefetch::new(&tmp.0, 1, src).unwrap();
+        let mut pre = Prefetch::new(&tmp, 1, src).unwrap();
         assert_eq!(pre.next().map(|f| f.unwrap().number), Some(1));
         drop(pre);
     }
 
     #[test]
     fn prefetch_propagates_decode_errors_and_stops() {
-        let tmp = TempDir::new("corrupt");
-        let seq = numbered_sequence(&tmp.0, 6);
+        let tmp = TestDir::new("source-corrupt");
+        let seq = numbered_sequence(&tmp, 6);
         std::fs::write(&seq.frames[3], b"\x89PNG\r\n\x1a\nnot really").unwrap();
         for capacity in [0, 2] {
             let src = FolderSource::new(&seq, FrameSelection::ALL).unwrap();
             let items: Vec<Result<SourceFrame>> = if capacity == 0 {
                 src.collect()
             } else {
-                Prefetch::new(&tmp.0, capacity, src).unwrap().collect()
+                Prefetch::new(&tmp, capacity, src).unwrap().collect()
             };
             assert_eq!(items.len(), 4, "three frames, the error, then nothing");
             assert!(items[..3].iter().all(|f| f.is_ok()));
@@ -667,8 +651,8 @@ mod tests {
     #[cfg(not(feature = "video"))]
     #[test]
     fn video_without_the_feature_says_how_to_get_it() {
-        let tmp = TempDir::new("nofeature");
-        let clip = tmp.0.join("clip.mp4");
+        let tmp = TestDir::new("source-nofeature");
+        let clip = tmp.join("clip.mp4");
         std::fs::write(&clip, b"anything").unwrap();
         let e = Input::open(&clip).unwrap_err();
         assert!(matches!(e, EvalError::VideoUnsupported { .. }), "{e}");
