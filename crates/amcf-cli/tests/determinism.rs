@@ -1,0 +1,128 @@
+//! Determinism: the same input gives byte-identical result files across runs, across
+//! `amcf eval --jobs` values and across `amcf track --prefetch` values (docs/reliability.md,
+//! "Determinism"), on real shared sequences.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn amcf(args: &[&str], cwd: &Path) -> Output {
+    let o = Command::new(env!("CARGO_BIN_EXE_amcf"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("run amcf");
+    assert!(
+        o.status.success(),
+        "amcf {args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
+}
+
+fn shared() -> Option<PathBuf> {
+    let dir = std::env::var_os("AMCF_SHARED")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
+    if dir.join("benchmarks").is_dir() {
+        return Some(dir);
+    }
+    if std::env::var("CI").map(|v| v == "true").unwrap_or(false) {
+        panic!(
+            "shared data not found at {} (set AMCF_SHARED)",
+            dir.display()
+        );
+    }
+    eprintln!("skipping: shared data not found at {}", dir.display());
+    None
+}
+
+/// The sequences: colour and gray JPEGs, 320x240 to 1280x720, 67 to 307 frames.
+const SEQUENCES: [(&str, &str); 3] = [
+    ("OTB", "Couple"),
+    ("OTB", "Jogging-1"),
+    ("UAV123_10fps", "wakeboard7"),
+];
+
+/// `<results>/AMCF/<seq>.txt` of every sequence, by name.
+fn result_files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    let mut m = BTreeMap::new();
+    for entry in std::fs::read_dir(dir.join("AMCF")).expect("results folder") {
+        let p = entry.unwrap().path();
+        m.insert(
+            p.file_name().unwrap().to_string_lossy().into_owned(),
+            std::fs::read(&p).unwrap(),
+        );
+    }
+    m
+}
+
+#[test]
+fn eval_results_are_identical_across_runs_and_jobs() {
+    let Some(shared) = shared() else { return };
+    let t = tempfile::tempdir().unwrap();
+    let data = t.path().join("data");
+    std::fs::create_dir_all(&data).unwrap();
+    for (bench, name) in SEQUENCES {
+        let src = shared
+            .join("benchmarks")
+            .join(bench)
+            .join("sequences")
+            .join(name);
+        std::os::unix::fs::symlink(&src, data.join(name)).unwrap();
+    }
+    let mut runs = Vec::new();
+    for (run, jobs) in [("a", "1"), ("b", "2"), ("c", "1")] {
+        let dir = format!("res-{run}");
+        amcf(
+            &["eval", "data", "--results-dir", &dir, "-j", jobs, "-q"],
+            t.path(),
+        );
+        let files = result_files(&t.path().join(&dir));
+        assert_eq!(files.len(), SEQUENCES.len(), "run {run}");
+        runs.push((run, jobs, files));
+    }
+    let (_, _, first) = &runs[0];
+    for (name, bytes) in first {
+        // Every frame has a box.
+        assert!(
+            bytes
+                .split(|&b| b == b'\n')
+                .filter(|l| !l.is_empty())
+                .count()
+                >= 67
+        );
+        for (run, jobs, files) in &runs[1..] {
+            assert!(
+                files[name] == *bytes,
+                "{name}: run {run} (--jobs {jobs}) differs from run a (--jobs 1)"
+            );
+        }
+    }
+}
+
+#[test]
+fn track_boxes_are_identical_across_runs_and_prefetch() {
+    let Some(shared) = shared() else { return };
+    let t = tempfile::tempdir().unwrap();
+    let seq = shared.join("benchmarks/OTB/sequences/Couple");
+    let seq = seq.to_str().unwrap();
+    let outputs: Vec<Vec<u8>> = ["0", "4", "4", "1"]
+        .into_iter()
+        .map(|prefetch| {
+            amcf(
+                &["track", seq, "--confidence", "--prefetch", prefetch],
+                t.path(),
+            )
+            .stdout
+        })
+        .collect();
+    assert_eq!(
+        String::from_utf8_lossy(&outputs[0]).lines().count(),
+        140,
+        "one row per frame"
+    );
+    for (k, o) in outputs.iter().enumerate().skip(1) {
+        assert!(*o == outputs[0], "run {k} differs from run 0");
+    }
+}
