@@ -1,6 +1,11 @@
 //! Determinism: the same input gives byte-identical result files across runs, across
 //! `amcf eval --jobs` values and across `amcf track --prefetch` values (docs/reliability.md,
 //! "Determinism"), on real shared sequences.
+//!
+//! Not repeated in the `--features video` test run of CI: the feature adds video files and
+//! leaves image sequences, threads and prefetching as they are, and this test is the costliest
+//! of the CLI's.
+#![cfg(not(feature = "video"))]
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
