@@ -2,7 +2,7 @@
 //! `error:` line and a non-zero exit, never a panic or a wrong box (docs/reliability.md,
 //! "Bad input checklist").
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
 use image::{DynamicImage, ImageBuffer, Luma, LumaA, Rgb, Rgba};
@@ -47,23 +47,6 @@ fn assert_clean_failure(o: &Output, needles: &[&str]) {
 fn assert_success(o: &Output) -> String {
     assert!(o.status.success(), "{}", stderr(o));
     stdout(o)
-}
-
-fn shared() -> Option<PathBuf> {
-    let dir = std::env::var_os("AMCF_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
-    if dir.join("benchmarks").is_dir() {
-        return Some(dir);
-    }
-    if std::env::var("CI").map(|v| v == "true").unwrap_or(false) {
-        panic!(
-            "shared data not found at {} (set AMCF_SHARED)",
-            dir.display()
-        );
-    }
-    eprintln!("skipping: shared data not found at {}", dir.display());
-    None
 }
 
 /// Frame `k` of a textured scene with a bright patterned block moving 2 px right per frame,
@@ -291,7 +274,9 @@ fn ground_truth_blank_lines_nan_rows_and_bad_rows() {
 /// Real JPEG frames (OTB Couple) with frame 3 damaged in different ways.
 #[test]
 fn truncated_and_corrupt_jpeg_mid_sequence() {
-    let Some(shared) = shared() else { return };
+    let Some(shared) = amcf_testdata::shared_dir() else {
+        return;
+    };
     let src = shared.join("benchmarks/OTB/sequences/Couple");
     let t = tempfile::tempdir().unwrap();
     let seq = t.path().join("couple");

@@ -8,7 +8,7 @@
 #![cfg(not(feature = "video"))]
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
 fn amcf(args: &[&str], cwd: &Path) -> Output {
@@ -23,23 +23,6 @@ fn amcf(args: &[&str], cwd: &Path) -> Output {
         String::from_utf8_lossy(&o.stderr)
     );
     o
-}
-
-fn shared() -> Option<PathBuf> {
-    let dir = std::env::var_os("AMCF_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
-    if dir.join("benchmarks").is_dir() {
-        return Some(dir);
-    }
-    if std::env::var("CI").map(|v| v == "true").unwrap_or(false) {
-        panic!(
-            "shared data not found at {} (set AMCF_SHARED)",
-            dir.display()
-        );
-    }
-    eprintln!("skipping: shared data not found at {}", dir.display());
-    None
 }
 
 /// The sequences: colour and gray JPEGs, 320x240 to 1280x720, 67 to 307 frames.
@@ -64,7 +47,9 @@ fn result_files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
 
 #[test]
 fn eval_results_are_identical_across_runs_and_jobs() {
-    let Some(shared) = shared() else { return };
+    let Some(shared) = amcf_testdata::shared_dir() else {
+        return;
+    };
     let t = tempfile::tempdir().unwrap();
     let data = t.path().join("data");
     std::fs::create_dir_all(&data).unwrap();
@@ -108,7 +93,9 @@ fn eval_results_are_identical_across_runs_and_jobs() {
 
 #[test]
 fn track_boxes_are_identical_across_runs_and_prefetch() {
-    let Some(shared) = shared() else { return };
+    let Some(shared) = amcf_testdata::shared_dir() else {
+        return;
+    };
     let t = tempfile::tempdir().unwrap();
     let seq = shared.join("benchmarks/OTB/sequences/Couple");
     let seq = seq.to_str().unwrap();
