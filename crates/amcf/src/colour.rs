@@ -154,8 +154,7 @@ impl ColourModel {
     ) {
         assert_eq!(fg_mask.size_hw(), patch.size_hw(), "fg mask size");
         assert_eq!(bg_mask.size_hw(), patch.size_hw(), "bg mask size");
-        self.fg_count.fill(0);
-        self.bg_count.fill(0);
+        // The counts are all zero here: `blend` clears each one as it reads it.
         let (mut fg_sum, mut bg_sum) = (0u64, 0u64);
         let masks = fg_mask.data.iter().zip(&bg_mask.data);
         for ([r, g, b], (&mf, &mb)) in rgb_pixels(patch).zip(masks) {
@@ -165,8 +164,8 @@ impl ColourModel {
             fg_sum += u64::from(mf);
             bg_sum += u64::from(mb);
         }
-        blend(&mut self.fg, &self.fg_count, fg_sum, rate);
-        blend(&mut self.bg, &self.bg_count, bg_sum, rate);
+        blend(&mut self.fg, &mut self.fg_count, fg_sum, rate);
+        blend(&mut self.bg, &mut self.bg_count, bg_sum, rate);
     }
 
     /// Per-pixel likelihood P = fg/(fg+bg) on `patch` (row-major h*w, 0/0 -> 0) into `out`.
@@ -249,10 +248,17 @@ fn build_masks(
     centred_box_mask(fg_mask, bg_area, fg_pad, 0);
 }
 
-/// `hist = new` (rate `None`) or `hist = (1 - rate) hist + rate new` (§13), with `new = count/sum`.
-fn blend(hist: &mut [f32], count: &[u64], sum: u64, rate: Option<f32>) {
-    for (h, &c) in hist.iter_mut().zip(count) {
-        let new = if sum > 0 { c as f64 / sum as f64 } else { 0.0 };
+/// `hist = new` (rate `None`) or `hist = (1 - rate) hist + rate new` (§13), with `new = count/sum`;
+/// every count is reset to 0 for the next frame (which saves clearing them separately).
+fn blend(hist: &mut [f32], count: &mut [u64], sum: u64, rate: Option<f32>) {
+    for (h, c) in hist.iter_mut().zip(count) {
+        let c = std::mem::take(c);
+        // 0/sum is +0.0: an empty bin needs no division.
+        let new = if sum > 0 && c > 0 {
+            c as f64 / sum as f64
+        } else {
+            0.0
+        };
         *h = match rate {
             None => new as f32,
             Some(lr) => {

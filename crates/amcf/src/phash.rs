@@ -97,6 +97,24 @@ impl PerceptualHash {
             [self.height, self.width],
             "PerceptualHash::hash: patch size differs from the configured size"
         );
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::use_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
+            return unsafe { self.hash_avx2(patch, bits) };
+        }
+        self.hash_body(patch, bits);
+    }
+
+    /// [`PerceptualHash::hash`] compiled for AVX2 (the same operations per value).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn hash_avx2(&mut self, patch: &ImageBuf<u8>, bits: &mut Vec<u8>) {
+        self.hash_body(patch, bits);
+    }
+
+    /// The body of [`PerceptualHash::hash`] for a patch of the configured size.
+    #[inline(always)]
+    fn hash_body(&mut self, patch: &ImageBuf<u8>, bits: &mut Vec<u8>) {
         let (h, w, s) = (self.height, self.width, self.s);
         for (g, [r, gg, b]) in self.gray.iter_mut().zip(rgb_pixels(patch)) {
             *g = f64::from(rgb2gray(r, gg, b));
@@ -129,6 +147,7 @@ impl PerceptualHash {
 
 /// `out[l] += Σ_j a[j] · m[j][l]` for the `out.len()` columns of the row-major matrix `m` (row
 /// length `cols`), each sum taken over `j` in order, eight columns at a time in registers.
+#[inline(always)]
 fn dot_block_rows(a: &[f64], m: &[f64], cols: usize, out: &mut [f64]) {
     const B: usize = 8;
     let mut l0 = 0;

@@ -10,6 +10,27 @@ use std::arch::x86_64 as arch;
 
 pub(crate) use imp::interleave4_u8_to_f32;
 
+/// Whether the hot loops may run their AVX2 copies: the CPU has AVX2 and the environment
+/// variable `AMCF_SIMD` is not `sse2` (a switch for testing and measuring the baseline path).
+/// Checked once per process. The AVX2 copies perform the same IEEE operations per value as the
+/// baseline code (FMA is not enabled), so results do not depend on the answer.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+pub(crate) fn use_avx2() -> bool {
+    use std::sync::atomic::{AtomicU8, Ordering};
+    static STATE: AtomicU8 = AtomicU8::new(0);
+    match STATE.load(Ordering::Relaxed) {
+        1 => false,
+        2 => true,
+        _ => {
+            let on = std::is_x86_feature_detected!("avx2")
+                && std::env::var_os("AMCF_SIMD").map_or(true, |v| v != "sse2");
+            STATE.store(if on { 2 } else { 1 }, Ordering::Relaxed);
+            on
+        }
+    }
+}
+
 /// Four `f32` lanes.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct F32x4(
@@ -173,6 +194,7 @@ mod imp {
 
     /// `out[4i + j] = rows[j][i]` as `f32`, for `i < n`, where every row holds `n` bytes and
     /// `out` holds `4n` values.
+    #[inline(always)]
     pub(crate) fn interleave4_u8_to_f32(rows: [&[u8]; 4], out: &mut [f32]) {
         let n = rows[0].len();
         let rows = rows.map(|r| &r[..n]);
@@ -315,6 +337,7 @@ mod imp {
 
     /// `out[4i + j] = rows[j][i]` as `f32`, for `i < n`, where every row holds `n` bytes and
     /// `out` holds `4n` values.
+    #[inline(always)]
     pub(crate) fn interleave4_u8_to_f32(rows: [&[u8]; 4], out: &mut [f32]) {
         let n = rows[0].len();
         for (i, o) in out[..4 * n].chunks_exact_mut(4).enumerate() {

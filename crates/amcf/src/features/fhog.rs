@@ -361,6 +361,36 @@ impl Fhog {
         n_channels: usize,
         out: &mut Vec<f32>,
     ) -> (usize, usize) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::use_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
+            return unsafe { self.compute_avx2(img, cell, n_channels, out) };
+        }
+        self.compute_body(img, cell, n_channels, out)
+    }
+
+    /// [`Fhog::compute`] compiled for AVX2 (the same operations per value).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn compute_avx2(
+        &mut self,
+        img: &ImageBuf<u8>,
+        cell: usize,
+        n_channels: usize,
+        out: &mut Vec<f32>,
+    ) -> (usize, usize) {
+        self.compute_body(img, cell, n_channels, out)
+    }
+
+    /// The body of [`Fhog::compute`], inlined into both of its copies.
+    #[inline(always)]
+    fn compute_body(
+        &mut self,
+        img: &ImageBuf<u8>,
+        cell: usize,
+        n_channels: usize,
+        out: &mut Vec<f32>,
+    ) -> (usize, usize) {
         out.clear();
         if cell == 0 || !is_valid(img) {
             return (0, 0);
@@ -377,6 +407,7 @@ impl Fhog {
 
     /// [`gradient_mag`] with each orientation replaced by its histogram bin, into `self.mag` and
     /// `self.bins` (the image is valid).
+    #[inline(always)]
     fn gradient_bins(&mut self, img: &ImageBuf<u8>) {
         let (h, w) = (img.height, img.width);
         self.mag.clear();
@@ -396,6 +427,7 @@ impl Fhog {
 
     /// Contrast-sensitive histogram of `self.mag`/`self.bins` (image width `w`) into `self.hist`,
     /// including the 8/7 border scaling (`gradHist` with softBin −1).
+    #[inline(always)]
     fn histogram(&mut self, w: usize, cell: usize, hb: usize, wb: usize) {
         let nb = hb * wb;
         let (h0, w0) = (hb * cell, wb * cell);
@@ -494,6 +526,7 @@ impl Fhog {
 
     /// Contrast-insensitive bins, block normalisers (`hogNormMatrix`) and the normalised, clipped
     /// output channels (`hogChannels`), written planar into `out`.
+    #[inline(always)]
     fn normalise(
         &mut self,
         hb: usize,

@@ -241,6 +241,29 @@ impl Resizer {
     /// cv::resize of an interleaved f32 image (`single` in the reference), same contract as
     /// [`Resizer::resize_u8`]; arithmetic in float32 (§17.7).
     pub fn resize_f32(&mut self, src: &ImageBuf<f32>, dst: &mut ImageBuf<f32>, interp: Interp) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::use_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
+            return unsafe { self.resize_f32_avx2(src, dst, interp) };
+        }
+        self.resize_f32_body(src, dst, interp);
+    }
+
+    /// [`Resizer::resize_f32`] compiled for AVX2 (the same operations per value).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn resize_f32_avx2(
+        &mut self,
+        src: &ImageBuf<f32>,
+        dst: &mut ImageBuf<f32>,
+        interp: Interp,
+    ) {
+        self.resize_f32_body(src, dst, interp);
+    }
+
+    /// The body of [`Resizer::resize_f32`], inlined into both of its copies.
+    #[inline(always)]
+    fn resize_f32_body(&mut self, src: &ImageBuf<f32>, dst: &mut ImageBuf<f32>, interp: Interp) {
         dst.reshape(dst.height, dst.width, src.channels);
         if dst.data.is_empty() {
             return;
@@ -287,6 +310,29 @@ impl Resizer {
         dst: &mut ImageBuf<u8>,
         interp: Interp,
     ) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::use_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
+            return unsafe { self.resize_rows_avx2(src, dst, interp) };
+        }
+        self.resize_rows_body(src, dst, interp);
+    }
+
+    /// [`Resizer::resize_rows`] compiled for AVX2 (the same operations per value).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn resize_rows_avx2<S: RowSource>(
+        &mut self,
+        src: &S,
+        dst: &mut ImageBuf<u8>,
+        interp: Interp,
+    ) {
+        self.resize_rows_body(src, dst, interp);
+    }
+
+    /// The body of [`Resizer::resize_rows`], inlined into both of its copies.
+    #[inline(always)]
+    fn resize_rows_body<S: RowSource>(&mut self, src: &S, dst: &mut ImageBuf<u8>, interp: Interp) {
         dst.reshape(dst.height, dst.width, src.channels());
         if dst.data.is_empty() {
             return;
@@ -374,6 +420,7 @@ impl Resizer {
 
     /// `resizeGeneric_` with `HResizeLinear`/`VResizeLinear` on `uint8` (fixed point). Each source
     /// row is filtered horizontally once, when an output row first needs it.
+    #[inline(always)]
     fn linear_u8<S: RowSource>(&mut self, src: &S, dst: &mut ImageBuf<u8>) {
         let cn = src.channels();
         let row_len = dst.width * cn;
@@ -419,6 +466,7 @@ impl Resizer {
     }
 
     /// `resizeGeneric_` with `HResizeLinear`/`VResizeLinear` on float32.
+    #[inline(always)]
     fn linear_f32(&mut self, src: &ImageBuf<f32>, dst: &mut ImageBuf<f32>) {
         let cn = src.channels;
         let src_row_len = src.width * cn;
@@ -456,6 +504,7 @@ impl Resizer {
 
     /// `resizeArea_` on `uint8`: fractional INTER_AREA with float32 accumulation (fixtures README
     /// §3.1).
+    #[inline(always)]
     fn area_frac_u8<S: RowSource>(&mut self, src: &S, dst: &mut ImageBuf<u8>) {
         let cn = src.channels();
         if cn == 3 {
@@ -490,6 +539,7 @@ impl Resizer {
     /// [`Resizer::area_frac_u8`] for RGB, [`BLOCK`] source rows at a time: their values are
     /// interleaved so that each SIMD lane follows one row through the same column sums, in the
     /// same order, as the one-row code; the sums are then folded row by row.
+    #[inline(always)]
     fn area_frac_rgb<S: RowSource>(&mut self, src: &S, dst: &mut ImageBuf<u8>) {
         let [src_h, src_w] = src.size_hw();
         let row_len = dst.width * 3;
@@ -573,6 +623,7 @@ impl Resizer {
     }
 
     /// `resizeArea_` on float32, as [`Resizer::area_frac_u8`].
+    #[inline(always)]
     fn area_frac_f32(&mut self, src: &ImageBuf<f32>, dst: &mut ImageBuf<f32>) {
         let cn = src.channels;
         let src_row_len = src.width * cn;
@@ -597,6 +648,7 @@ impl Resizer {
 
     /// `resizeAreaFast_` on `uint8`: exact integer box sums times `1/area` (float32), half to
     /// even. The sums are integers, so adding the block's rows first changes nothing.
+    #[inline(always)]
     fn area_fast_u8<S: RowSource>(
         &mut self,
         src: &S,
@@ -631,7 +683,7 @@ impl Resizer {
 
 /// One output row of `resizeAreaFast_` from the column sums of its block: `kx` consecutive
 /// pixels per output pixel, `CN` channels.
-#[inline]
+#[inline(always)]
 fn box_sums<const CN: usize>(colsum: &[u32], kx: usize, scale: f32, out: &mut [u8]) {
     for (px, block) in out.chunks_exact_mut(CN).zip(colsum.chunks_exact(kx * CN)) {
         let mut sum = [0u32; CN];
@@ -647,6 +699,7 @@ fn box_sums<const CN: usize>(colsum: &[u32], kx: usize, scale: f32, out: &mut [u
 }
 
 /// [`box_sums`] for any channel count.
+#[inline(always)]
 fn box_sums_dyn(colsum: &[u32], kx: usize, cn: usize, scale: f32, out: &mut [u8]) {
     for (px, block) in out.chunks_exact_mut(cn).zip(colsum.chunks_exact(kx * cn)) {
         for (c, v) in px.iter_mut().enumerate() {
@@ -662,6 +715,7 @@ fn box_sums_dyn(colsum: &[u32], kx: usize, cn: usize, scale: f32, out: &mut [u8]
 /// When `(dy + 1)·scale_y ≤ sy + 1` (float32) or `sy` is the last row, output row `dy` is
 /// written: the fraction `β = max(sy + 1 − (dy + 1)·scale_y, 0)` of this row goes to the next
 /// output row (dropped when `|β| < 1e-3`), the rest completes `dy`. Otherwise the row is added.
+#[inline(always)]
 fn fold_area_row<T: Sample>(
     sy: usize,
     src_h: usize,
@@ -700,6 +754,7 @@ fn fold_area_row<T: Sample>(
 /// One source row of the fractional INTER_AREA pass, `CN` channels: OpenCV's `buf`, i.e. per
 /// output column `0 + S[src]·alpha + ...` over its terms in table order, in float32. Keeping the
 /// running sum in registers changes no rounding.
+#[inline(always)]
 fn accumulate_row<T: Sample, const CN: usize>(
     s: &[T],
     runs: &[AreaRun],
@@ -720,6 +775,7 @@ fn accumulate_row<T: Sample, const CN: usize>(
 }
 
 /// [`accumulate_row`] for any channel count.
+#[inline(always)]
 fn accumulate_row_dyn<T: Sample>(
     s: &[T],
     runs: &[AreaRun],
@@ -842,7 +898,7 @@ fn build_area_table(
 /// Horizontal fixed-point pass on one `uint8` source row, `CN` channels:
 /// `(S[i0]·w0 + S[i1]·w1) >> 4` per element, the value the vertical pass shifts first. For
 /// `uint8` input `S ≤ 255·2048`, so the shifted value fits in 16 bits.
-#[inline]
+#[inline(always)]
 fn hpass_u8<const CN: usize>(s: &[u8], xtab: &[Tap], out: &mut [i16]) {
     for (o, t) in out.chunks_exact_mut(CN).zip(xtab) {
         let (p0, p1) = (t.i0 * CN, t.i1 * CN);
@@ -855,6 +911,7 @@ fn hpass_u8<const CN: usize>(s: &[u8], xtab: &[Tap], out: &mut [i16]) {
 }
 
 /// [`hpass_u8`] for any channel count.
+#[inline(always)]
 fn hpass_u8_dyn(s: &[u8], xtab: &[Tap], cn: usize, out: &mut [i16]) {
     for (o, t) in out.chunks_exact_mut(cn).zip(xtab) {
         let (p0, p1) = (t.i0 * cn, t.i1 * cn);
@@ -865,6 +922,7 @@ fn hpass_u8_dyn(s: &[u8], xtab: &[Tap], cn: usize, out: &mut [i16]) {
     }
 }
 /// Horizontal float32 pass on one source row; right-border columns copy `S[i0]`.
+#[inline(always)]
 fn hpass_f32(s: &[f32], xtab: &[Tap], cn: usize, out: &mut [f32]) {
     for (o, t) in out.chunks_exact_mut(cn).zip(xtab) {
         let (p0, p1) = (t.i0 * cn, t.i1 * cn);
@@ -883,6 +941,7 @@ fn hpass_f32(s: &[f32], xtab: &[Tap], cn: usize, out: &mut [f32]) {
 /// `((b0·(S0>>4))>>16) + ((b1·(S1>>4))>>16) + 2 >> 2` with arithmetic shifts, not the textbook
 /// `(b0·S0 + b1·S1 + 2^21) >> 22`. The rows hold `S >> 4` already; the products are OpenCV's
 /// 16-bit multiply-high, and the result is at most 255 (the clamp mirrors the final `packus`).
+#[inline(always)]
 fn vpass_u8(s0: &[i16], s1: &[i16], w: [i32; 2], out: &mut [u8]) {
     let [b0, b1] = w;
     let n = out.len().min(s0.len()).min(s1.len());
@@ -906,6 +965,7 @@ fn vpass_u8(s0: &[i16], s1: &[i16], w: [i32; 2], out: &mut [u8]) {
 
 /// `resizeAreaFast_` on float32: the block is summed in row-major order, four values at a time
 /// (`sum += ((a + b) + c) + d`, then one by one), then multiplied by `1/area`.
+#[inline(always)]
 fn area_fast_f32(src: &ImageBuf<f32>, dst: &mut ImageBuf<f32>, kx: usize, ky: usize) {
     let cn = src.channels;
     let src_row_len = src.width * cn;
