@@ -31,6 +31,65 @@ pub(crate) fn use_avx2() -> bool {
     }
 }
 
+/// `out[8i + j] = rows[j][i]` for `i < n`, where every row holds `n` bytes and `out` holds at
+/// least `8n` (an 8 × n byte transpose).
+#[inline(always)]
+pub(crate) fn interleave8_u8(rows: [&[u8]; 8], out: &mut [u8]) {
+    let n = rows[0].len();
+    let rows = rows.map(|r| &r[..n]);
+    let out = &mut out[..8 * n];
+    #[cfg(target_arch = "x86_64")]
+    let full = {
+        let full = n - n % 16;
+        for i in (0..full).step_by(16) {
+            // SAFETY: SSE2 is part of x86-64; every load reads the 16 bytes i..i + 16 of a row
+            // (i + 16 <= n) and every store writes 16 of the 128 bytes 8i..8i + 128 of `out`.
+            unsafe {
+                use arch::*;
+                let ld = |r: &[u8]| _mm_loadu_si128(r[i..i + 16].as_ptr().cast());
+                let r: [__m128i; 8] = std::array::from_fn(|j| ld(rows[j]));
+                let p8: [__m128i; 8] = std::array::from_fn(|k| {
+                    let (a, b) = (r[2 * (k % 4)], r[2 * (k % 4) + 1]);
+                    if k < 4 {
+                        _mm_unpacklo_epi8(a, b)
+                    } else {
+                        _mm_unpackhi_epi8(a, b)
+                    }
+                });
+                // p8[k] (k < 4): rows 2k, 2k + 1 of values 0..8; k >= 4: values 8..16.
+                let o = out[8 * i..8 * i + 128].as_mut_ptr();
+                for h in 0..2 {
+                    let (ab, cd, ef, gh) = (p8[4 * h], p8[4 * h + 1], p8[4 * h + 2], p8[4 * h + 3]);
+                    let q = [
+                        _mm_unpacklo_epi16(ab, cd),
+                        _mm_unpackhi_epi16(ab, cd),
+                        _mm_unpacklo_epi16(ef, gh),
+                        _mm_unpackhi_epi16(ef, gh),
+                    ];
+                    // q[0]: rows 0-3 of values 0..4, q[1]: values 4..8; q[2], q[3]: rows 4-7.
+                    let v = [
+                        _mm_unpacklo_epi32(q[0], q[2]),
+                        _mm_unpackhi_epi32(q[0], q[2]),
+                        _mm_unpacklo_epi32(q[1], q[3]),
+                        _mm_unpackhi_epi32(q[1], q[3]),
+                    ];
+                    for (m, x) in v.iter().enumerate() {
+                        _mm_storeu_si128(o.add(64 * h + 16 * m).cast(), *x);
+                    }
+                }
+            }
+        }
+        full
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    let full = 0;
+    for i in full..n {
+        for (j, r) in rows.iter().enumerate() {
+            out[8 * i + j] = r[i];
+        }
+    }
+}
+
 /// Four `f32` lanes.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct F32x4(
@@ -392,6 +451,23 @@ mod tests {
             for i in 0..n {
                 for j in 0..4 {
                     assert_eq!(out[4 * i + j], f32::from(rows[j][i]));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn interleave8_is_a_transpose() {
+        for n in [0usize, 3, 16, 37, 64] {
+            let rows: Vec<Vec<u8>> = (0..8)
+                .map(|j| (0..n).map(|i| (i * 7 + j * 61) as u8).collect())
+                .collect();
+            let r: [&[u8]; 8] = std::array::from_fn(|j| &rows[j][..]);
+            let mut out = vec![0u8; 8 * n];
+            interleave8_u8(r, &mut out);
+            for i in 0..n {
+                for j in 0..8 {
+                    assert_eq!(out[8 * i + j], rows[j][i], "n {n} value {i} row {j}");
                 }
             }
         }

@@ -157,7 +157,9 @@ pub struct Resizer {
     /// A source row assembled by a [`RowSource`] that cannot lend it.
     row_buf: Vec<u8>,
     /// RGB fractional area path: the rows of a block assembled by the source.
-    block_bufs: [Vec<u8>; BLOCK],
+    block_bufs: [Vec<u8>; BLOCK8],
+    /// RGB fractional area path (AVX2): a block of eight source rows interleaved, `[value][row]`.
+    block_u8: Vec<u8>,
     /// RGB fractional area path: a block of source rows interleaved, `[value][row]` (f32).
     block: Vec<f32>,
     /// RGB fractional area path: the block's column sums, `[value][row]`.
@@ -168,6 +170,8 @@ pub struct Resizer {
 
 /// Source rows that the RGB fractional-area kernel filters together, one per SIMD lane.
 const BLOCK: usize = 4;
+/// Source rows per block of the AVX2 RGB fractional-area kernel.
+const BLOCK8: usize = 8;
 
 /// `cvRound` of a float32 (SSE2 `cvtss2si`: half to even), saturated to `uint8`.
 ///
@@ -541,6 +545,11 @@ impl Resizer {
     /// same order, as the one-row code; the sums are then folded row by row.
     #[inline(always)]
     fn area_frac_rgb<S: RowSource>(&mut self, src: &S, dst: &mut ImageBuf<u8>) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::use_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
+            return unsafe { self.area_frac_rgb_avx2(src, dst) };
+        }
         let [src_h, src_w] = src.size_hw();
         let row_len = dst.width * 3;
         let Resizer {
@@ -559,7 +568,7 @@ impl Resizer {
         block.resize(BLOCK * 3 * src_w, 0.0);
         block_acc.resize(BLOCK * row_len, 0.0);
         block_rows.resize(BLOCK * row_len, 0.0);
-        let [b0, b1, b2, b3] = block_bufs;
+        let [b0, b1, b2, b3, ..] = block_bufs;
         let mut dy = 0usize;
         let mut prev_keys = None;
         for sy in (0..src_h).step_by(BLOCK) {
@@ -612,6 +621,107 @@ impl Resizer {
             for k in whole..row_len {
                 for j in 0..BLOCK {
                     block_rows[j * row_len + k] = block_acc[BLOCK * k + j];
+                }
+            }
+            for (k, acc) in block_rows.chunks_exact(row_len).enumerate() {
+                if sy + k < src_h {
+                    dy = fold_area_row(sy + k, src_h, acc, carry, dy, *area_scale_y, dst);
+                }
+            }
+        }
+    }
+
+    /// [`Resizer::area_frac_rgb`] with [`BLOCK8`] source rows per block, one per AVX2 lane: the
+    /// rows' bytes are interleaved (`[value][row]`), widened to float32 where they are used, and
+    /// each lane performs the one-row code's multiplies and adds in its order (no FMA).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn area_frac_rgb_avx2<S: RowSource>(&mut self, src: &S, dst: &mut ImageBuf<u8>) {
+        use std::arch::x86_64::*;
+        const B: usize = BLOCK8;
+        let [src_h, src_w] = src.size_hw();
+        let row_len = dst.width * 3;
+        let Resizer {
+            area_x,
+            area_starts,
+            area_scale_y,
+            carry,
+            block_bufs,
+            block_u8,
+            block_acc,
+            block_rows,
+            ..
+        } = self;
+        carry.clear();
+        carry.resize(row_len, 0.0);
+        block_u8.resize(B * 3 * src_w, 0);
+        block_acc.resize(B * row_len, 0.0);
+        block_rows.resize(B * row_len, 0.0);
+        let mut dy = 0usize;
+        let mut prev_keys = None;
+        for sy in (0..src_h).step_by(B) {
+            // A short last block repeats its last row in the unused lanes.
+            let y = |k: usize| (sy + k).min(src_h - 1);
+            // A block of the same rows as the last one (a replicated border) has its sums.
+            let keys: [usize; B] = std::array::from_fn(|k| src.row_key(y(k)));
+            if prev_keys != Some(keys) {
+                prev_keys = Some(keys);
+                {
+                    let [b0, b1, b2, b3, b4, b5, b6, b7] = &mut *block_bufs;
+                    let rows = [
+                        src.row(y(0), b0),
+                        src.row(y(1), b1),
+                        src.row(y(2), b2),
+                        src.row(y(3), b3),
+                        src.row(y(4), b4),
+                        src.row(y(5), b5),
+                        src.row(y(6), b6),
+                        src.row(y(7), b7),
+                    ];
+                    crate::simd::interleave8_u8(rows, block_u8);
+                }
+                for (a, range) in block_acc
+                    .chunks_exact_mut(3 * B)
+                    .zip(area_starts.windows(2))
+                {
+                    let mut sum = [_mm256_setzero_ps(); 3];
+                    for r in &area_x[range[0]..range[1]] {
+                        let alpha = _mm256_set1_ps(r.alpha);
+                        let px = &block_u8[3 * B * r.src..3 * B * (r.src + r.len)];
+                        for q in px.chunks_exact(3 * B) {
+                            for (c, v) in sum.iter_mut().enumerate() {
+                                // SAFETY: `q` holds 3·8 bytes; this reads bytes 8c..8c + 8.
+                                let b = _mm_loadl_epi64(q.as_ptr().add(B * c).cast());
+                                let f = _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(b));
+                                *v = _mm256_add_ps(*v, _mm256_mul_ps(f, alpha));
+                            }
+                        }
+                    }
+                    let a = &mut a[..3 * B];
+                    for (c, v) in sum.iter().enumerate() {
+                        // SAFETY: `a` holds 3·8 values; this writes values 8c..8c + 8.
+                        _mm256_storeu_ps(a.as_mut_ptr().add(B * c), *v);
+                    }
+                }
+                // `[value][row]` back to rows, 4 values × 4 rows at a time.
+                let whole = row_len - row_len % 4;
+                for k in (0..whole).step_by(4) {
+                    for half in 0..2 {
+                        let m = std::array::from_fn(|i| {
+                            F32x4::load(&block_acc[B * (k + i) + 4 * half..])
+                        });
+                        for (j, v) in F32x4::transpose4(m).iter().enumerate() {
+                            v.store(&mut block_rows[(4 * half + j) * row_len + k..]);
+                        }
+                    }
+                }
+                for k in whole..row_len {
+                    for j in 0..B {
+                        block_rows[j * row_len + k] = block_acc[B * k + j];
+                    }
                 }
             }
             for (k, acc) in block_rows.chunks_exact(row_len).enumerate() {
