@@ -334,6 +334,9 @@ pub struct Fhog {
     insens: Vec<f32>,
     /// Block normalisers, row-major `(hb + 1) × (wb + 1)`.
     norm: Vec<f32>,
+    /// The four normalisers of each cell as planes of the grid, `[4][hb][wb]`, in the order
+    /// they are applied: (cy + 1, cx + 1), (cy, cx + 1), (cy + 1, cx), (cy, cx).
+    norm4: Vec<f32>,
 }
 
 impl Fhog {
@@ -595,43 +598,46 @@ impl Fhog {
         }
         let nm = &self.norm[..];
 
+        // The four normalisers of every cell as planes, so that the channel loops below run
+        // over whole planes (four cells per SIMD lane group, one scalar tail per plane).
+        self.norm4.clear();
+        self.norm4.resize(4 * nb, 0.0);
+        for (k, plane) in self.norm4.chunks_exact_mut(nb).enumerate() {
+            let (dy, dx) = [(1, 1), (0, 1), (1, 0), (0, 0)][k];
+            for (cy, row) in plane.chunks_exact_mut(wb).enumerate() {
+                row.copy_from_slice(&nm[(cy + dy) * w1 + dx..][..wb]);
+            }
+        }
+        let n4: [&[f32]; 4] = std::array::from_fn(|k| &self.norm4[k * nb..][..nb]);
+
         out.clear();
         out.resize(n_channels * nb, 0.0);
         // Channels 0–17 from R1, 18–26 from R2: sum over the 4 normalisers of 0.5·min(v·N, 0.2).
         // Cells are independent, so four of them go through the same operations in SIMD lanes.
-        let whole = wb - wb % 4;
+        let whole = nb - nb % 4;
         let (clip, half) = (F32x4::splat(CLIP), F32x4::splat(0.5));
         let n_orient_out = n_channels.min(N_BINS + N_ORIENTS);
-        for (ch, plane) in out.chunks_exact_mut(nb).take(n_orient_out).enumerate() {
+        for (ch, o_plane) in out.chunks_exact_mut(nb).take(n_orient_out).enumerate() {
             let src = if ch < N_BINS {
                 &hist[ch * nb..][..nb]
             } else {
                 &insens[(ch - N_BINS) * nb..][..nb]
             };
-            for cy in 0..hb {
-                let (n_top, n_bot) = (&nm[cy * w1..][..w1], &nm[(cy + 1) * w1..][..w1]);
-                let (s_row, o_row) = (&src[cy * wb..][..wb], &mut plane[cy * wb..][..wb]);
-                for cx in (0..whole).step_by(4) {
-                    let v = F32x4::load(&s_row[cx..]);
-                    let mut acc = F32x4::zero();
-                    for n in [
-                        &n_bot[cx + 1..],
-                        &n_top[cx + 1..],
-                        &n_bot[cx..],
-                        &n_top[cx..],
-                    ] {
-                        acc = acc.add(v.mul(F32x4::load(n)).min(clip).mul(half));
-                    }
-                    acc.store(&mut o_row[cx..]);
+            for i in (0..whole).step_by(4) {
+                let v = F32x4::load(&src[i..]);
+                let mut acc = F32x4::zero();
+                for n in n4 {
+                    acc = acc.add(v.mul(F32x4::load(&n[i..])).min(clip).mul(half));
                 }
-                for cx in whole..wb {
-                    let v = s_row[cx];
-                    let mut acc = 0.0f32;
-                    for n in [n_bot[cx + 1], n_top[cx + 1], n_bot[cx], n_top[cx]] {
-                        acc += (v * n).min(CLIP) * 0.5;
-                    }
-                    o_row[cx] = acc;
+                acc.store(&mut o_plane[i..]);
+            }
+            for i in whole..nb {
+                let v = src[i];
+                let mut acc = 0.0f32;
+                for n in n4 {
+                    acc += (v * n[i]).min(CLIP) * 0.5;
                 }
+                o_plane[i] = acc;
             }
         }
         // Channels 27–30: texture, per normaliser the sum over the 18 sensitive bins of
@@ -641,20 +647,15 @@ impl Fhog {
             let n_tex = (n_channels - N_BINS - N_ORIENTS).min(4);
             let weight = F32x4::splat(TEXTURE_WEIGHT);
             for src in hist.chunks_exact(nb) {
-                for cy in 0..hb {
-                    let (n_top, n_bot) = (&nm[cy * w1..][..w1], &nm[(cy + 1) * w1..][..w1]);
-                    let s_row = &src[cy * wb..][..wb];
-                    let ns = [&n_bot[1..], &n_top[1..], n_bot, n_top];
-                    for (t, n) in ns.iter().enumerate().take(n_tex) {
-                        let t_row = &mut tex[t * nb + cy * wb..][..wb];
-                        for cx in (0..whole).step_by(4) {
-                            let v = F32x4::load(&s_row[cx..]);
-                            let add = v.mul(F32x4::load(&n[cx..])).min(clip).mul(weight);
-                            F32x4::load(&t_row[cx..]).add(add).store(&mut t_row[cx..]);
-                        }
-                        for cx in whole..wb {
-                            t_row[cx] += (s_row[cx] * n[cx]).min(CLIP) * TEXTURE_WEIGHT;
-                        }
+                for (t, n) in n4.iter().enumerate().take(n_tex) {
+                    let t_plane = &mut tex[t * nb..][..nb];
+                    for i in (0..whole).step_by(4) {
+                        let v = F32x4::load(&src[i..]);
+                        let add = v.mul(F32x4::load(&n[i..])).min(clip).mul(weight);
+                        F32x4::load(&t_plane[i..]).add(add).store(&mut t_plane[i..]);
+                    }
+                    for i in whole..nb {
+                        t_plane[i] += (src[i] * n[i]).min(CLIP) * TEXTURE_WEIGHT;
                     }
                 }
             }

@@ -443,7 +443,7 @@ impl Resizer {
             let s = src.row(y, buf);
             match cn {
                 1 => hpass_u8::<1>(s, xtab, out),
-                3 => hpass_u8::<3>(s, xtab, out),
+                3 => hpass_u8_rgb(s, xtab, out),
                 _ => hpass_u8_dyn(s, xtab, cn, out),
             }
         };
@@ -1020,6 +1020,56 @@ fn hpass_u8<const CN: usize>(s: &[u8], xtab: &[Tap], out: &mut [i16]) {
     }
 }
 
+/// [`hpass_u8`] for RGB: on x86-64 each output pixel's three channels go through one SSE2
+/// multiply-add of 16-bit pairs (`a·w0 + b·w1` in 32 bits, exactly the scalar integer sum,
+/// then `>> 4`; the result is at most 32640, so the packing to 16 bits saturates nothing).
+/// Pixels whose 4-byte loads would pass the row's end, or whose weights do not fit 16 bits,
+/// take the scalar code.
+#[inline(always)]
+fn hpass_u8_rgb(s: &[u8], xtab: &[Tap], out: &mut [i16]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::*;
+        let n = (out.len() / 3).min(xtab.len());
+        let fits = |w: i32| (0..=i32::from(i16::MAX)).contains(&w);
+        // Pixels k < safe read 4 bytes at both taps inside `s` and write 4 values inside `out`
+        // (k + 1 < n); the taps' indices grow with k, so the others are at the end.
+        let mut safe = n.saturating_sub(1);
+        while safe > 0 {
+            let t = &xtab[safe - 1];
+            if 3 * t.i0.max(t.i1) + 4 <= s.len() {
+                break;
+            }
+            safe -= 1;
+        }
+        if xtab[..safe].iter().all(|t| fits(t.wi[0]) && fits(t.wi[1])) {
+            let zero = unsafe { _mm_setzero_si128() };
+            for (k, t) in xtab[..safe].iter().enumerate() {
+                let [w0, w1] = t.wi;
+                // SAFETY: SSE2 is part of x86-64; for k < safe the 4-byte loads at 3·i0 and
+                // 3·i1 lie inside `s` and the 4-value store at 3k inside `out` (see above;
+                // its 4th value is the next pixel's, rewritten by it).
+                unsafe {
+                    let pa = s.as_ptr().add(3 * t.i0).cast::<i32>().read_unaligned();
+                    let pb = s.as_ptr().add(3 * t.i1).cast::<i32>().read_unaligned();
+                    let ab = _mm_unpacklo_epi8(
+                        _mm_unpacklo_epi8(_mm_cvtsi32_si128(pa), _mm_cvtsi32_si128(pb)),
+                        zero,
+                    );
+                    let w = _mm_set1_epi32((w1 << 16) | (w0 & 0xffff));
+                    let v = _mm_srai_epi32::<4>(_mm_madd_epi16(ab, w));
+                    _mm_storel_epi64(out.as_mut_ptr().add(3 * k).cast(), _mm_packs_epi32(v, v));
+                }
+            }
+        } else {
+            safe = 0;
+        }
+        hpass_u8::<3>(s, &xtab[safe..n], &mut out[3 * safe..3 * n]);
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    hpass_u8::<3>(s, xtab, out);
+}
+
 /// [`hpass_u8`] for any channel count.
 #[inline(always)]
 fn hpass_u8_dyn(s: &[u8], xtab: &[Tap], cn: usize, out: &mut [i16]) {
@@ -1342,6 +1392,20 @@ mod tests {
             Resizer::new().resize_u8(&one_src, &mut one, Interp::Area);
             let got: Vec<u8> = dst.data.iter().skip(c).step_by(3).copied().collect();
             assert_eq!(got, one.data, "area fast channel {c}");
+        }
+    }
+
+    #[test]
+    fn rgb_hpass_equals_the_generic_one() {
+        for (src_w, dst_w) in [(5usize, 13usize), (13, 5), (37, 148), (1, 4), (64, 64)] {
+            let s: Vec<u8> = (0..3 * src_w).map(|i| (i * 89 % 256) as u8).collect();
+            let mut xtab = Vec::new();
+            let inv = dst_w as f64 / src_w as f64;
+            build_taps(&mut xtab, src_w, dst_w, 1.0 / inv, inv, false, true);
+            let (mut a, mut b) = (vec![0i16; 3 * dst_w], vec![0i16; 3 * dst_w]);
+            hpass_u8::<3>(&s, &xtab, &mut a);
+            hpass_u8_rgb(&s, &xtab, &mut b);
+            assert_eq!(a, b, "{src_w} -> {dst_w}");
         }
     }
 
