@@ -189,6 +189,13 @@ trait Sample: Copy + Default {
     fn to_f32(self) -> f32;
     /// `saturate_cast` from the float32 accumulator of the area paths.
     fn from_f32(v: f32) -> Self;
+    /// [`Sample::from_f32`] of 16 values at once.
+    #[inline(always)]
+    fn from_f32_16(v: &[f32; 16], out: &mut [Self]) {
+        for (o, &x) in out[..16].iter_mut().zip(v) {
+            *o = Self::from_f32(x);
+        }
+    }
 }
 
 impl Sample for u8 {
@@ -199,6 +206,35 @@ impl Sample for u8 {
     #[inline]
     fn from_f32(v: f32) -> Self {
         round_u8(v)
+    }
+    #[inline(always)]
+    fn from_f32_16(v: &[f32; 16], out: &mut [Self]) {
+        let out = &mut out[..16];
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: SSE2 is part of x86-64; the loads read `v`'s 16 values and the store writes
+        // `out`'s 16 bytes. Lane by lane this is `round_u8`: maxps/minps give 0 for NaN (as
+        // NaN's conversion does) and clamp the rest; the rounded values are integers in
+        // [0, 255], which the truncating conversion and both packs keep.
+        unsafe {
+            use std::arch::x86_64::*;
+            let (zero, top, magic) = (
+                _mm_setzero_ps(),
+                _mm_set1_ps(255.0),
+                _mm_set1_ps(8_388_608.0),
+            );
+            let r = |i: usize| {
+                let x = _mm_loadu_ps(v.as_ptr().add(4 * i));
+                let x = _mm_min_ps(_mm_max_ps(x, zero), top);
+                _mm_cvttps_epi32(_mm_sub_ps(_mm_add_ps(x, magic), magic))
+            };
+            let lo = _mm_packs_epi32(r(0), r(1));
+            let hi = _mm_packs_epi32(r(2), r(3));
+            _mm_storeu_si128(out.as_mut_ptr().cast(), _mm_packus_epi16(lo, hi));
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        for (o, &x) in out.iter_mut().zip(v) {
+            *o = round_u8(x);
+        }
     }
 }
 
@@ -691,13 +727,16 @@ impl Resizer {
                     for r in &area_x[range[0]..range[1]] {
                         let alpha = _mm256_set1_ps(r.alpha);
                         let px = &block_u8[3 * B * r.src..3 * B * (r.src + r.len)];
-                        for q in px.chunks_exact(3 * B) {
+                        let mut q = px.as_ptr();
+                        for _ in 0..r.len {
                             for (c, v) in sum.iter_mut().enumerate() {
-                                // SAFETY: `q` holds 3·8 bytes; this reads bytes 8c..8c + 8.
-                                let b = _mm_loadl_epi64(q.as_ptr().add(B * c).cast());
+                                // SAFETY: `px` holds 3·8 bytes per pixel of the run; this
+                                // reads bytes 8c..8c + 8 of the current pixel's 24.
+                                let b = _mm_loadl_epi64(q.add(B * c).cast());
                                 let f = _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(b));
                                 *v = _mm256_add_ps(*v, _mm256_mul_ps(f, alpha));
                             }
+                            q = q.add(3 * B);
                         }
                     }
                     let a = &mut a[..3 * B];
@@ -846,15 +885,36 @@ fn fold_area_row<T: Sample>(
     let beta1 = 1.0 - beta;
     let row_len = acc.len();
     if let Some(out) = dst.data.get_mut(dy * row_len..(dy + 1) * row_len) {
+        let carry = &mut carry[..row_len];
+        // Sixteen values at a time through a small buffer, so that the conversion can run in
+        // SIMD lanes; the float operations per value are unchanged.
+        let whole = row_len - row_len % 16;
+        let mut v = [0.0f32; 16];
         if f64::from(beta.abs()) < 1e-3 {
-            for ((d, &a), k) in out.iter_mut().zip(acc).zip(carry.iter_mut()) {
-                *d = T::from_f32(*k + a);
-                *k = 0.0;
+            for i in (0..whole).step_by(16) {
+                let (a, k) = (&acc[i..i + 16], &mut carry[i..i + 16]);
+                for j in 0..16 {
+                    v[j] = k[j] + a[j];
+                    k[j] = 0.0;
+                }
+                T::from_f32_16(&v, &mut out[i..i + 16]);
+            }
+            for i in whole..row_len {
+                out[i] = T::from_f32(carry[i] + acc[i]);
+                carry[i] = 0.0;
             }
         } else {
-            for ((d, &a), k) in out.iter_mut().zip(acc).zip(carry.iter_mut()) {
-                *d = T::from_f32(*k + a * beta1);
-                *k = a * beta;
+            for i in (0..whole).step_by(16) {
+                let (a, k) = (&acc[i..i + 16], &mut carry[i..i + 16]);
+                for j in 0..16 {
+                    v[j] = k[j] + a[j] * beta1;
+                    k[j] = a[j] * beta;
+                }
+                T::from_f32_16(&v, &mut out[i..i + 16]);
+            }
+            for i in whole..row_len {
+                out[i] = T::from_f32(carry[i] + acc[i] * beta1);
+                carry[i] = acc[i] * beta;
             }
         }
     }
@@ -1406,6 +1466,33 @@ mod tests {
             hpass_u8::<3>(&s, &xtab, &mut a);
             hpass_u8_rgb(&s, &xtab, &mut b);
             assert_eq!(a, b, "{src_w} -> {dst_w}");
+        }
+    }
+
+    #[test]
+    fn sixteen_value_rounding_equals_round_u8() {
+        let edge = [
+            f32::NAN,
+            -0.0,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            0.5,
+            1.5,
+            2.5,
+            254.5,
+            255.5,
+            -3.0,
+            0.49999997,
+            127.50001,
+            1e30,
+            -1e-30,
+            7.0,
+            200.25,
+        ];
+        let mut out = [0u8; 16];
+        u8::from_f32_16(&edge, &mut out);
+        for (o, &v) in out.iter().zip(&edge) {
+            assert_eq!(*o, round_u8(v), "{v}");
         }
     }
 
