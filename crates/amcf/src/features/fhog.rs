@@ -301,19 +301,63 @@ fn bin_table() -> &'static [u8] {
     })
 }
 
-/// Spatial weights of one pixel row or column in the soft cell binning (§5.1): the pixel is
-/// split between cells `lo` (weight `1 − d`) and `lo + 1` (weight `d`); a cell outside the grid
-/// (or, for rows, outside the reference's loop phase) gets nothing.
+/// Spatial weights of one pixel row in the soft cell binning (§5.1): the pixel is split between
+/// cell rows `lo` (weight `1 − d`) and `lo + 1` (weight `d`); a cell outside the grid (or outside
+/// the reference's loop phase) gets nothing.
 #[derive(Debug, Clone, Copy, Default)]
 struct Split {
-    /// The lower cell index (may be −1).
-    lo: isize,
     /// Fractional distance from cell `lo`.
     d: f32,
     /// Whether cell `lo` receives weight.
     has_lo: bool,
     /// Whether cell `lo + 1` receives weight.
     has_hi: bool,
+    /// Offset of cell row `max(lo, 0)` in a histogram plane.
+    top: usize,
+    /// Offset of cell row `max(lo + 1, 0)` in a histogram plane.
+    bottom: usize,
+}
+
+/// Adds the pixels of column `x` in the rows `rows` (starting at pixel row `y0`; all with
+/// `has_lo == LO` and `has_hi == HI`) to the histogram, in row order: the loop body of
+/// [`Fhog::histogram`] with the row flags fixed. `col` is `(xd, 1 − xd, left, right, has_left,
+/// has_right)` of the column.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn histogram_column<const LO: bool, const HI: bool>(
+    hist: &mut [f32],
+    mag: &[f32],
+    bins: &[u8],
+    rows: &[Split],
+    [y0, x, w, nb]: [usize; 4],
+    norm: f32,
+    col: (f32, f32, usize, usize, bool, bool),
+) {
+    let (xd, one_minus_xd, left, right, has_left, has_right) = col;
+    for (y, r) in rows.iter().enumerate() {
+        let p = (y0 + y) * w + x;
+        let m = mag[p] * norm;
+        let base = usize::from(bins[p]) * nb;
+        let yd = r.d;
+        let xyd = xd * yd;
+        // `1 − xd − yd + xyd` is `((1 − xd) − yd) + xyd`: the hoisted `1 − xd` is the same value.
+        if has_left {
+            if LO {
+                hist[base + r.top + left] += (one_minus_xd - yd + xyd) * m;
+            }
+            if HI {
+                hist[base + r.bottom + left] += (yd - xyd) * m;
+            }
+        }
+        if has_right {
+            if LO {
+                hist[base + r.top + right] += (xd - xyd) * m;
+            }
+            if HI {
+                hist[base + r.bottom + right] += xyd * m;
+            }
+        }
+    }
 }
 
 /// Reusable scratch (magnitude, orientation, histogram, normaliser buffers); the acos table is
@@ -466,13 +510,35 @@ impl Fhog {
                 yb += s_inv;
                 let in_grid = |c: isize| c >= 0 && c < hb as isize;
                 self.rows.push(Split {
-                    lo,
                     d,
                     has_lo: !leading && in_grid(lo),
                     has_hi: !last_phase && in_grid(lo + 1),
+                    top: lo.max(0) as usize * wb,
+                    bottom: (lo + 1).max(0) as usize * wb,
                 });
             }
             let rows = &self.rows[..];
+            // Runs of rows with equal flags (leading, interior, trailing), each walked by a
+            // copy of the loop body without the row tests.
+            let mut runs = [(0usize, 0usize, false, false); 8];
+            let mut n_runs = 0;
+            let mut start = 0;
+            for y in 1..=rows.len() {
+                if y == rows.len()
+                    || (rows[y].has_lo, rows[y].has_hi) != (rows[start].has_lo, rows[start].has_hi)
+                {
+                    if n_runs == runs.len() {
+                        // Never happens for the reference's flags; fall back to one run per row.
+                        n_runs = 0;
+                        break;
+                    }
+                    runs[n_runs] = (start, y, rows[start].has_lo, rows[start].has_hi);
+                    n_runs += 1;
+                    start = y;
+                }
+            }
+            let runs = &runs[..n_runs];
+            let one_run_per_row = n_runs == 0;
             let mut xb = init;
             for x in 0..w0 {
                 let has_left = xb >= 0.0;
@@ -484,29 +550,25 @@ impl Fhog {
                 let has_right = has_right && xl + 1 >= 0;
                 let left = xl.max(0) as usize;
                 let right = (xl + 1).max(0) as usize;
-                for (y, r) in rows.iter().enumerate() {
-                    let p = y * w + x;
-                    let m = mag[p] * norm;
-                    let base = usize::from(bins[p]) * nb;
-                    let yd = r.d;
-                    let xyd = xd * yd;
-                    let top = r.lo.max(0) as usize * wb;
-                    let bottom = (r.lo + 1).max(0) as usize * wb;
-                    if has_left {
-                        if r.has_lo {
-                            hist[base + top + left] += (1.0 - xd - yd + xyd) * m;
+                let col = (xd, 1.0 - xd, left, right, has_left, has_right);
+                let row_runs = rows
+                    .iter()
+                    .enumerate()
+                    .take(if one_run_per_row { rows.len() } else { 0 })
+                    .map(|(y, r)| (y, y + 1, r.has_lo, r.has_hi));
+                for (y0, y1, lo, hi) in runs.iter().copied().chain(row_runs) {
+                    let (rs, geo) = (&rows[y0..y1], [y0, x, w, nb]);
+                    match (lo, hi) {
+                        (true, true) => {
+                            histogram_column::<true, true>(hist, mag, bins, rs, geo, norm, col)
                         }
-                        if r.has_hi {
-                            hist[base + bottom + left] += (yd - xyd) * m;
+                        (true, false) => {
+                            histogram_column::<true, false>(hist, mag, bins, rs, geo, norm, col)
                         }
-                    }
-                    if has_right {
-                        if r.has_lo {
-                            hist[base + top + right] += (xd - xyd) * m;
+                        (false, true) => {
+                            histogram_column::<false, true>(hist, mag, bins, rs, geo, norm, col)
                         }
-                        if r.has_hi {
-                            hist[base + bottom + right] += xyd * m;
-                        }
+                        (false, false) => {}
                     }
                 }
             }
