@@ -11,6 +11,8 @@ use std::sync::Arc;
 use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
 use rustfft::{Fft, FftPlanner};
 
+use crate::simd::F32x4;
+
 /// Single-precision complex number.
 pub type C32 = rustfft::num_complex::Complex<f32>;
 
@@ -27,6 +29,174 @@ pub struct Fft2 {
     row_spec: Vec<C32>,
     work: Vec<C32>,
     scratch: Vec<C32>,
+    /// Rows of a prime length that rustfft transforms with its generated prime butterfly:
+    /// the same operations, four rows per SIMD group (`None` when not applicable).
+    prime_rows: Option<PrimeRows>,
+}
+
+/// The forward real FFT of rows whose complex FFT rustfft does with one of its generated prime
+/// butterflies (`ButterflyN`, N = 7 … 31), as realfft computes it, four rows at a time, one per
+/// SIMD lane: every lane performs the same float operations in the same order, so each output
+/// is bit for bit realfft's. [`Fft2::new`] uses it only after checking exactly that on test rows.
+///
+/// - Odd row length `w = N`: a complex FFT of `(x, 0)`, the first `N/2 + 1` outputs, the DC's
+///   imaginary part set to 0.
+/// - Even row length `w = 2N`: a complex FFT of `z_k = (x_2k, x_2k+1)`, then realfft's
+///   post-processing with its twiddles `0.5·e^{−2πik/w}`.
+struct PrimeRows {
+    /// Row length `w`.
+    w: usize,
+    /// Butterfly length `N` (prime).
+    n: usize,
+    /// Per output `j` and term `k` (both `1..=N/2`, row-major): the twiddle `cos` and the
+    /// signed twiddle `sin`, as rustfft folds index `j·k mod N`, in all lanes.
+    coef: Vec<[F32x4; 2]>,
+    /// Even rows: realfft's post-processing twiddles `(re, im)`, in all lanes.
+    post: Vec<[F32x4; 2]>,
+    /// Per term `k`: sums and differences `x_k ± x_{N−k}` (re, im, re, im).
+    terms: Vec<[F32x4; 4]>,
+    /// The butterfly's input, real and imaginary parts of the four rows.
+    xr: Vec<F32x4>,
+    xi: Vec<F32x4>,
+    /// The butterfly's output.
+    yr: Vec<F32x4>,
+    yi: Vec<F32x4>,
+}
+
+impl PrimeRows {
+    /// Tables for row length `w` and butterfly length `n` (`w = n` or `w = 2n`, `n` odd, at
+    /// least 5); twiddles computed as rustfft's and realfft's `compute_twiddle` do (f64 angles,
+    /// rounded to f32).
+    fn new(w: usize, n: usize) -> Self {
+        let twiddle = |i: usize, len: usize| {
+            let constant = -2f64 * std::f64::consts::PI / len as f64;
+            let angle = constant * i as f64;
+            (angle.cos() as f32, angle.sin() as f32)
+        };
+        let half = n / 2;
+        let tw: Vec<(f32, f32)> = (0..=half).map(|i| twiddle(i, n)).collect();
+        let mut coef = Vec::with_capacity(half * half);
+        for j in 1..=half {
+            for k in 1..=half {
+                let m = (j * k) % n;
+                let (i, neg) = if m > half { (n - m, true) } else { (m, false) };
+                let sin = if neg { -tw[i].1 } else { tw[i].1 };
+                coef.push([F32x4::splat(tw[i].0), F32x4::splat(sin)]);
+            }
+        }
+        let post = if w == 2 * n {
+            let count = if w % 4 == 0 { w / 4 } else { w / 4 + 1 };
+            (1..count)
+                .map(|i| {
+                    let (re, im) = twiddle(i, w);
+                    [F32x4::splat(re * 0.5), F32x4::splat(im * 0.5)]
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let z = || vec![F32x4::zero(); n];
+        PrimeRows {
+            w,
+            n,
+            coef,
+            post,
+            terms: vec![[F32x4::zero(); 4]; half + 1],
+            xr: z(),
+            xi: z(),
+            yr: z(),
+            yi: z(),
+        }
+    }
+
+    /// rustfft's generated `ButterflyN` (forward) of `xr + i·xi` into `yr + i·yi`, lane-wise.
+    #[inline(always)]
+    fn butterfly(&mut self) {
+        let (n, half) = (self.n, self.n / 2);
+        let (xr, xi) = (&self.xr, &self.xi);
+        for k in 1..=half {
+            let (ar, ai, br, bi) = (xr[k], xi[k], xr[n - k], xi[n - k]);
+            self.terms[k] = [ar.add(br), ai.add(bi), ar.sub(br), ai.sub(bi)];
+        }
+        let t = &self.terms;
+        // The DC: x0 + x1p + x2p + ..., left to right.
+        let (mut sr, mut si) = (xr[0], xi[0]);
+        for tk in &t[1..=half] {
+            sr = sr.add(tk[0]);
+            si = si.add(tk[1]);
+        }
+        self.yr[0] = sr;
+        self.yi[0] = si;
+        for j in 1..=half {
+            let c = &self.coef[(j - 1) * half..j * half];
+            let [c1, s1] = c[0];
+            let mut re_a = xr[0].add(c1.mul(t[1][0]));
+            let mut im_a = xi[0].add(c1.mul(t[1][1]));
+            let mut re_b = s1.mul(t[1][3]);
+            let mut im_b = s1.mul(t[1][2]);
+            for (k, &[ck, sk]) in c.iter().enumerate().skip(1) {
+                let tk = &t[k + 1];
+                re_a = re_a.add(ck.mul(tk[0]));
+                re_b = re_b.add(sk.mul(tk[3]));
+                im_a = im_a.add(ck.mul(tk[1]));
+                im_b = im_b.add(sk.mul(tk[2]));
+            }
+            self.yr[j] = re_a.sub(re_b);
+            self.yi[j] = im_a.add(im_b);
+            self.yr[n - j] = re_a.add(re_b);
+            self.yi[n - j] = im_a.sub(im_b);
+        }
+    }
+
+    /// Transforms the rows `rows[0..4]` (each `w` long) into `out`, column-major with column
+    /// stride `h`, at rows `r0..r0 + 4` (the half spectrum, `w/2 + 1` columns).
+    #[inline(always)]
+    fn forward4(&mut self, rows: [&[f32]; 4], out: &mut [C32], h: usize, r0: usize) {
+        let n = self.n;
+        let lanes = |i: usize| F32x4::load(&[rows[0][i], rows[1][i], rows[2][i], rows[3][i]]);
+        let mut put = |c: usize, re: F32x4, im: F32x4| {
+            let (re, im) = (re.to_array(), im.to_array());
+            for l in 0..4 {
+                out[c * h + r0 + l] = C32::new(re[l], im[l]);
+            }
+        };
+        if self.w == n {
+            for k in 0..n {
+                self.xr[k] = lanes(k);
+                self.xi[k] = F32x4::zero();
+            }
+            self.butterfly();
+            put(0, self.yr[0], F32x4::zero());
+            for j in 1..=n / 2 {
+                put(j, self.yr[j], self.yi[j]);
+            }
+            return;
+        }
+        for k in 0..n {
+            self.xr[k] = lanes(2 * k);
+            self.xi[k] = lanes(2 * k + 1);
+        }
+        self.butterfly();
+        let (yr, yi) = (&self.yr, &self.yi);
+        // realfft's post-processing: first and last from the DC, then the pairs (k, N − k).
+        put(0, yr[0].add(yi[0]), F32x4::zero());
+        put(n, yr[0].sub(yi[0]), F32x4::zero());
+        let half = F32x4::splat(0.5);
+        for (k, &[twr, twi]) in (1..).zip(self.post.iter()) {
+            let kr = n - k;
+            if kr <= k {
+                break;
+            }
+            let (sum_r, sum_i) = (yr[k].add(yr[kr]), yi[k].add(yi[kr]));
+            let (diff_r, diff_i) = (yr[k].sub(yr[kr]), yi[k].sub(yi[kr]));
+            let out_re = sum_i.mul(twr).add(diff_r.mul(twi));
+            let out_im = sum_i.mul(twi).sub(diff_r.mul(twr));
+            let (half_sum_re, half_diff_im) = (half.mul(sum_r), half.mul(diff_i));
+            put(k, half_sum_re.add(out_re), half_diff_im.add(out_im));
+            put(kr, half_sum_re.sub(out_re), out_im.sub(half_diff_im));
+        }
+        // N is odd: no centre element (it exists only for an even N).
+    }
 }
 
 impl std::fmt::Debug for Fft2 {
@@ -51,7 +221,7 @@ impl Fft2 {
             .max(c2r.get_scratch_len())
             .max(col_fwd.get_inplace_scratch_len())
             .max(col_inv.get_inplace_scratch_len());
-        Fft2 {
+        let mut f = Fft2 {
             h,
             w,
             wc,
@@ -63,7 +233,59 @@ impl Fft2 {
             row_spec: vec![C32::default(); wc],
             work: vec![C32::default(); wc * h],
             scratch: vec![C32::default(); scratch_len],
+            prime_rows: None,
+        };
+        let primes = [7, 11, 13, 17, 19, 23, 29, 31];
+        let n = if w % 2 == 1 { w } else { w / 2 };
+        if primes.contains(&n) && h >= 4 && f.rows_agree(PrimeRows::new(w, n)) {
+            f.prime_rows = Some(PrimeRows::new(w, n));
         }
+        f
+    }
+
+    /// Whether `rows` transforms test rows bit for bit as realfft's planned transform does
+    /// (then it performs the same operations: see [`PrimeRows`]).
+    fn rows_agree(&mut self, mut rows: PrimeRows) -> bool {
+        let (w, wc) = (self.w, self.wc);
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            ((seed >> 40) as f32 / (1u64 << 24) as f32 - 0.5) * 512.0
+        };
+        let mut ours = vec![C32::default(); 4 * wc];
+        for round in 0..8 {
+            let test: Vec<Vec<f32>> = (0..4)
+                .map(|l| {
+                    (0..w)
+                        .map(|i| match round {
+                            0 => ((i * 7 + l) % 5) as f32 - 2.0,
+                            1 => next().round(),
+                            _ => next() * (1.0 + l as f32 * 1e-3),
+                        })
+                        .collect()
+                })
+                .collect();
+            rows.forward4([&test[0], &test[1], &test[2], &test[3]], &mut ours, 4, 0);
+            for (l, row) in test.iter().enumerate() {
+                self.row_real.copy_from_slice(row);
+                if self
+                    .r2c
+                    .process_with_scratch(&mut self.row_real, &mut self.row_spec, &mut self.scratch)
+                    .is_err()
+                {
+                    return false;
+                }
+                for (c, v) in self.row_spec.iter().enumerate() {
+                    let o = ours[c * 4 + l];
+                    if o.re.to_bits() != v.re.to_bits() || o.im.to_bits() != v.im.to_bits() {
+                        return false;
+                    }
+                }
+            }
+        }
+        true
     }
 
     /// Number of half-spectrum bins, `h·(w/2 + 1)`.
@@ -81,7 +303,16 @@ impl Fft2 {
         let (h, w, wc) = (self.h, self.w, self.wc);
         debug_assert_eq!(x.len(), h * w);
         debug_assert_eq!(out.len(), h * wc);
-        for r in 0..h {
+        let mut first = 0;
+        if let Some(pr) = self.prime_rows.as_mut() {
+            let whole = h - h % 4;
+            for r in (0..whole).step_by(4) {
+                let row = |i: usize| &x[(r + i) * w..(r + i + 1) * w];
+                pr.forward4([row(0), row(1), row(2), row(3)], out, h, r);
+            }
+            first = whole;
+        }
+        for r in first..h {
             self.row_real.copy_from_slice(&x[r * w..(r + 1) * w]);
             // Lengths are fixed at planning, so the transform cannot fail.
             let _ = self.r2c.process_with_scratch(
@@ -228,6 +459,35 @@ mod tests {
                     "{h}x{w} ({k},{l})"
                 );
             }
+        }
+    }
+
+    #[test]
+    fn prime_rows_equal_realfft_bit_for_bit() {
+        for (h, w) in [
+            (44, 31),
+            (9, 19),
+            (6, 5),
+            (37, 37),
+            (5, 13),
+            (36, 38),
+            (8, 26),
+            (4, 62),
+            (5, 14),
+        ] {
+            let x = plane(h, w);
+            let mut f = Fft2::new([h, w]);
+            let used = f.prime_rows.is_some();
+            let mut s = vec![C32::default(); f.spectrum_len()];
+            f.forward(&x, &mut s);
+            f.prime_rows = None;
+            let mut t = vec![C32::default(); f.spectrum_len()];
+            f.forward(&x, &mut t);
+            for (a, b) in s.iter().zip(&t) {
+                assert_eq!(a.re.to_bits(), b.re.to_bits(), "{h}x{w} (batched: {used})");
+                assert_eq!(a.im.to_bits(), b.im.to_bits(), "{h}x{w} (batched: {used})");
+            }
+            eprintln!("{h}x{w}: batched prime rows {used}");
         }
     }
 
