@@ -34,6 +34,7 @@ pub(crate) fn use_avx2() -> bool {
 /// `out[8i + j] = rows[j][i]` for `i < n`, where every row holds `n` bytes and `out` holds at
 /// least `8n` (an 8 × n byte transpose).
 #[inline(always)]
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 pub(crate) fn interleave8_u8(rows: [&[u8]; 8], out: &mut [u8]) {
     let n = rows[0].len();
     let rows = rows.map(|r| &r[..n]);

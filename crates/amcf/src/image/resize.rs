@@ -159,6 +159,7 @@ pub struct Resizer {
     /// RGB fractional area path: the rows of a block assembled by the source.
     block_bufs: [Vec<u8>; BLOCK8],
     /// RGB fractional area path (AVX2): a block of eight source rows interleaved, `[value][row]`.
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     block_u8: Vec<u8>,
     /// RGB fractional area path: a block of source rows interleaved, `[value][row]` (f32).
     block: Vec<f32>,
