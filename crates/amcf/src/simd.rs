@@ -10,6 +10,87 @@ use std::arch::x86_64 as arch;
 
 pub(crate) use imp::interleave4_u8_to_f32;
 
+/// Whether the hot loops may run their AVX2 copies: the CPU has AVX2 and the environment
+/// variable `AMCF_SIMD` is not `sse2` (a switch for testing and measuring the baseline path).
+/// Checked once per process. The AVX2 copies perform the same IEEE operations per value as the
+/// baseline code (FMA is not enabled), so results do not depend on the answer.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+pub(crate) fn use_avx2() -> bool {
+    use std::sync::atomic::{AtomicU8, Ordering};
+    static STATE: AtomicU8 = AtomicU8::new(0);
+    match STATE.load(Ordering::Relaxed) {
+        1 => false,
+        2 => true,
+        _ => {
+            let on = std::is_x86_feature_detected!("avx2")
+                && std::env::var_os("AMCF_SIMD").map_or(true, |v| v != "sse2");
+            STATE.store(if on { 2 } else { 1 }, Ordering::Relaxed);
+            on
+        }
+    }
+}
+
+/// `out[8i + j] = rows[j][i]` for `i < n`, where every row holds `n` bytes and `out` holds at
+/// least `8n` (an 8 × n byte transpose).
+#[inline(always)]
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+pub(crate) fn interleave8_u8(rows: [&[u8]; 8], out: &mut [u8]) {
+    let n = rows[0].len();
+    let rows = rows.map(|r| &r[..n]);
+    let out = &mut out[..8 * n];
+    #[cfg(target_arch = "x86_64")]
+    let full = {
+        let full = n - n % 16;
+        for i in (0..full).step_by(16) {
+            // SAFETY: SSE2 is part of x86-64; every load reads the 16 bytes i..i + 16 of a row
+            // (i + 16 <= n) and every store writes 16 of the 128 bytes 8i..8i + 128 of `out`.
+            unsafe {
+                use arch::*;
+                let ld = |r: &[u8]| _mm_loadu_si128(r[i..i + 16].as_ptr().cast());
+                let r: [__m128i; 8] = std::array::from_fn(|j| ld(rows[j]));
+                let p8: [__m128i; 8] = std::array::from_fn(|k| {
+                    let (a, b) = (r[2 * (k % 4)], r[2 * (k % 4) + 1]);
+                    if k < 4 {
+                        _mm_unpacklo_epi8(a, b)
+                    } else {
+                        _mm_unpackhi_epi8(a, b)
+                    }
+                });
+                // p8[k] (k < 4): rows 2k, 2k + 1 of values 0..8; k >= 4: values 8..16.
+                let o = out[8 * i..8 * i + 128].as_mut_ptr();
+                for h in 0..2 {
+                    let (ab, cd, ef, gh) = (p8[4 * h], p8[4 * h + 1], p8[4 * h + 2], p8[4 * h + 3]);
+                    let q = [
+                        _mm_unpacklo_epi16(ab, cd),
+                        _mm_unpackhi_epi16(ab, cd),
+                        _mm_unpacklo_epi16(ef, gh),
+                        _mm_unpackhi_epi16(ef, gh),
+                    ];
+                    // q[0]: rows 0-3 of values 0..4, q[1]: values 4..8; q[2], q[3]: rows 4-7.
+                    let v = [
+                        _mm_unpacklo_epi32(q[0], q[2]),
+                        _mm_unpackhi_epi32(q[0], q[2]),
+                        _mm_unpacklo_epi32(q[1], q[3]),
+                        _mm_unpackhi_epi32(q[1], q[3]),
+                    ];
+                    for (m, x) in v.iter().enumerate() {
+                        _mm_storeu_si128(o.add(64 * h + 16 * m).cast(), *x);
+                    }
+                }
+            }
+        }
+        full
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    let full = 0;
+    for i in full..n {
+        for (j, r) in rows.iter().enumerate() {
+            out[8 * i + j] = r[i];
+        }
+    }
+}
+
 /// Four `f32` lanes.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct F32x4(
@@ -71,6 +152,11 @@ mod imp {
         #[inline(always)]
         pub(crate) fn add(self, b: Self) -> Self {
             F32x4(unsafe { _mm_add_ps(self.0, b.0) })
+        }
+        /// Lane-wise `a − b`.
+        #[inline(always)]
+        pub(crate) fn sub(self, b: Self) -> Self {
+            F32x4(unsafe { _mm_sub_ps(self.0, b.0) })
         }
         /// Lane-wise `a · b`.
         #[inline(always)]
@@ -173,6 +259,7 @@ mod imp {
 
     /// `out[4i + j] = rows[j][i]` as `f32`, for `i < n`, where every row holds `n` bytes and
     /// `out` holds `4n` values.
+    #[inline(always)]
     pub(crate) fn interleave4_u8_to_f32(rows: [&[u8]; 4], out: &mut [f32]) {
         let n = rows[0].len();
         let rows = rows.map(|r| &r[..n]);
@@ -240,6 +327,11 @@ mod imp {
         #[inline(always)]
         pub(crate) fn add(self, b: Self) -> Self {
             F32x4(std::array::from_fn(|i| self.0[i] + b.0[i]))
+        }
+        /// Lane-wise `a − b`.
+        #[inline(always)]
+        pub(crate) fn sub(self, b: Self) -> Self {
+            F32x4(std::array::from_fn(|i| self.0[i] - b.0[i]))
         }
         /// Lane-wise `a · b`.
         #[inline(always)]
@@ -315,6 +407,7 @@ mod imp {
 
     /// `out[4i + j] = rows[j][i]` as `f32`, for `i < n`, where every row holds `n` bytes and
     /// `out` holds `4n` values.
+    #[inline(always)]
     pub(crate) fn interleave4_u8_to_f32(rows: [&[u8]; 4], out: &mut [f32]) {
         let n = rows[0].len();
         for (i, o) in out[..4 * n].chunks_exact_mut(4).enumerate() {
@@ -369,6 +462,23 @@ mod tests {
             for i in 0..n {
                 for j in 0..4 {
                     assert_eq!(out[4 * i + j], f32::from(rows[j][i]));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn interleave8_is_a_transpose() {
+        for n in [0usize, 3, 16, 37, 64] {
+            let rows: Vec<Vec<u8>> = (0..8)
+                .map(|j| (0..n).map(|i| (i * 7 + j * 61) as u8).collect())
+                .collect();
+            let r: [&[u8]; 8] = std::array::from_fn(|j| &rows[j][..]);
+            let mut out = vec![0u8; 8 * n];
+            interleave8_u8(r, &mut out);
+            for i in 0..n {
+                for j in 0..8 {
+                    assert_eq!(out[8 * i + j], rows[j][i], "n {n} value {i} row {j}");
                 }
             }
         }

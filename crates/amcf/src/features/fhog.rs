@@ -301,19 +301,63 @@ fn bin_table() -> &'static [u8] {
     })
 }
 
-/// Spatial weights of one pixel row or column in the soft cell binning (§5.1): the pixel is
-/// split between cells `lo` (weight `1 − d`) and `lo + 1` (weight `d`); a cell outside the grid
-/// (or, for rows, outside the reference's loop phase) gets nothing.
+/// Spatial weights of one pixel row in the soft cell binning (§5.1): the pixel is split between
+/// cell rows `lo` (weight `1 − d`) and `lo + 1` (weight `d`); a cell outside the grid (or outside
+/// the reference's loop phase) gets nothing.
 #[derive(Debug, Clone, Copy, Default)]
 struct Split {
-    /// The lower cell index (may be −1).
-    lo: isize,
     /// Fractional distance from cell `lo`.
     d: f32,
     /// Whether cell `lo` receives weight.
     has_lo: bool,
     /// Whether cell `lo + 1` receives weight.
     has_hi: bool,
+    /// Offset of cell row `max(lo, 0)` in a histogram plane.
+    top: usize,
+    /// Offset of cell row `max(lo + 1, 0)` in a histogram plane.
+    bottom: usize,
+}
+
+/// Adds the pixels of column `x` in the rows `rows` (starting at pixel row `y0`; all with
+/// `has_lo == LO` and `has_hi == HI`) to the histogram, in row order: the loop body of
+/// [`Fhog::histogram`] with the row flags fixed. `col` is `(xd, 1 − xd, left, right, has_left,
+/// has_right)` of the column.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn histogram_column<const LO: bool, const HI: bool>(
+    hist: &mut [f32],
+    mag: &[f32],
+    bins: &[u8],
+    rows: &[Split],
+    [y0, x, w, nb]: [usize; 4],
+    norm: f32,
+    col: (f32, f32, usize, usize, bool, bool),
+) {
+    let (xd, one_minus_xd, left, right, has_left, has_right) = col;
+    for (y, r) in rows.iter().enumerate() {
+        let p = (y0 + y) * w + x;
+        let m = mag[p] * norm;
+        let base = usize::from(bins[p]) * nb;
+        let yd = r.d;
+        let xyd = xd * yd;
+        // `1 − xd − yd + xyd` is `((1 − xd) − yd) + xyd`: the hoisted `1 − xd` is the same value.
+        if has_left {
+            if LO {
+                hist[base + r.top + left] += (one_minus_xd - yd + xyd) * m;
+            }
+            if HI {
+                hist[base + r.bottom + left] += (yd - xyd) * m;
+            }
+        }
+        if has_right {
+            if LO {
+                hist[base + r.top + right] += (xd - xyd) * m;
+            }
+            if HI {
+                hist[base + r.bottom + right] += xyd * m;
+            }
+        }
+    }
 }
 
 /// Reusable scratch (magnitude, orientation, histogram, normaliser buffers); the acos table is
@@ -334,6 +378,9 @@ pub struct Fhog {
     insens: Vec<f32>,
     /// Block normalisers, row-major `(hb + 1) × (wb + 1)`.
     norm: Vec<f32>,
+    /// The four normalisers of each cell as planes of the grid, `[4][hb][wb]`, in the order
+    /// they are applied: (cy + 1, cx + 1), (cy, cx + 1), (cy + 1, cx), (cy, cx).
+    norm4: Vec<f32>,
 }
 
 impl Fhog {
@@ -361,6 +408,36 @@ impl Fhog {
         n_channels: usize,
         out: &mut Vec<f32>,
     ) -> (usize, usize) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::use_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
+            return unsafe { self.compute_avx2(img, cell, n_channels, out) };
+        }
+        self.compute_body(img, cell, n_channels, out)
+    }
+
+    /// [`Fhog::compute`] compiled for AVX2 (the same operations per value).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn compute_avx2(
+        &mut self,
+        img: &ImageBuf<u8>,
+        cell: usize,
+        n_channels: usize,
+        out: &mut Vec<f32>,
+    ) -> (usize, usize) {
+        self.compute_body(img, cell, n_channels, out)
+    }
+
+    /// The body of [`Fhog::compute`], inlined into both of its copies.
+    #[inline(always)]
+    fn compute_body(
+        &mut self,
+        img: &ImageBuf<u8>,
+        cell: usize,
+        n_channels: usize,
+        out: &mut Vec<f32>,
+    ) -> (usize, usize) {
         out.clear();
         if cell == 0 || !is_valid(img) {
             return (0, 0);
@@ -377,6 +454,7 @@ impl Fhog {
 
     /// [`gradient_mag`] with each orientation replaced by its histogram bin, into `self.mag` and
     /// `self.bins` (the image is valid).
+    #[inline(always)]
     fn gradient_bins(&mut self, img: &ImageBuf<u8>) {
         let (h, w) = (img.height, img.width);
         self.mag.clear();
@@ -396,6 +474,7 @@ impl Fhog {
 
     /// Contrast-sensitive histogram of `self.mag`/`self.bins` (image width `w`) into `self.hist`,
     /// including the 8/7 border scaling (`gradHist` with softBin −1).
+    #[inline(always)]
     fn histogram(&mut self, w: usize, cell: usize, hb: usize, wb: usize) {
         let nb = hb * wb;
         let (h0, w0) = (hb * cell, wb * cell);
@@ -431,13 +510,35 @@ impl Fhog {
                 yb += s_inv;
                 let in_grid = |c: isize| c >= 0 && c < hb as isize;
                 self.rows.push(Split {
-                    lo,
                     d,
                     has_lo: !leading && in_grid(lo),
                     has_hi: !last_phase && in_grid(lo + 1),
+                    top: lo.max(0) as usize * wb,
+                    bottom: (lo + 1).max(0) as usize * wb,
                 });
             }
             let rows = &self.rows[..];
+            // Runs of rows with equal flags (leading, interior, trailing), each walked by a
+            // copy of the loop body without the row tests.
+            let mut runs = [(0usize, 0usize, false, false); 8];
+            let mut n_runs = 0;
+            let mut start = 0;
+            for y in 1..=rows.len() {
+                if y == rows.len()
+                    || (rows[y].has_lo, rows[y].has_hi) != (rows[start].has_lo, rows[start].has_hi)
+                {
+                    if n_runs == runs.len() {
+                        // Never happens for the reference's flags; fall back to one run per row.
+                        n_runs = 0;
+                        break;
+                    }
+                    runs[n_runs] = (start, y, rows[start].has_lo, rows[start].has_hi);
+                    n_runs += 1;
+                    start = y;
+                }
+            }
+            let runs = &runs[..n_runs];
+            let one_run_per_row = n_runs == 0;
             let mut xb = init;
             for x in 0..w0 {
                 let has_left = xb >= 0.0;
@@ -449,29 +550,25 @@ impl Fhog {
                 let has_right = has_right && xl + 1 >= 0;
                 let left = xl.max(0) as usize;
                 let right = (xl + 1).max(0) as usize;
-                for (y, r) in rows.iter().enumerate() {
-                    let p = y * w + x;
-                    let m = mag[p] * norm;
-                    let base = usize::from(bins[p]) * nb;
-                    let yd = r.d;
-                    let xyd = xd * yd;
-                    let top = r.lo.max(0) as usize * wb;
-                    let bottom = (r.lo + 1).max(0) as usize * wb;
-                    if has_left {
-                        if r.has_lo {
-                            hist[base + top + left] += (1.0 - xd - yd + xyd) * m;
+                let col = (xd, 1.0 - xd, left, right, has_left, has_right);
+                let row_runs = rows
+                    .iter()
+                    .enumerate()
+                    .take(if one_run_per_row { rows.len() } else { 0 })
+                    .map(|(y, r)| (y, y + 1, r.has_lo, r.has_hi));
+                for (y0, y1, lo, hi) in runs.iter().copied().chain(row_runs) {
+                    let (rs, geo) = (&rows[y0..y1], [y0, x, w, nb]);
+                    match (lo, hi) {
+                        (true, true) => {
+                            histogram_column::<true, true>(hist, mag, bins, rs, geo, norm, col)
                         }
-                        if r.has_hi {
-                            hist[base + bottom + left] += (yd - xyd) * m;
+                        (true, false) => {
+                            histogram_column::<true, false>(hist, mag, bins, rs, geo, norm, col)
                         }
-                    }
-                    if has_right {
-                        if r.has_lo {
-                            hist[base + top + right] += (xd - xyd) * m;
+                        (false, true) => {
+                            histogram_column::<false, true>(hist, mag, bins, rs, geo, norm, col)
                         }
-                        if r.has_hi {
-                            hist[base + bottom + right] += xyd * m;
-                        }
+                        (false, false) => {}
                     }
                 }
             }
@@ -494,6 +591,7 @@ impl Fhog {
 
     /// Contrast-insensitive bins, block normalisers (`hogNormMatrix`) and the normalised, clipped
     /// output channels (`hogChannels`), written planar into `out`.
+    #[inline(always)]
     fn normalise(
         &mut self,
         hb: usize,
@@ -562,43 +660,46 @@ impl Fhog {
         }
         let nm = &self.norm[..];
 
+        // The four normalisers of every cell as planes, so that the channel loops below run
+        // over whole planes (four cells per SIMD lane group, one scalar tail per plane).
+        self.norm4.clear();
+        self.norm4.resize(4 * nb, 0.0);
+        for (k, plane) in self.norm4.chunks_exact_mut(nb).enumerate() {
+            let (dy, dx) = [(1, 1), (0, 1), (1, 0), (0, 0)][k];
+            for (cy, row) in plane.chunks_exact_mut(wb).enumerate() {
+                row.copy_from_slice(&nm[(cy + dy) * w1 + dx..][..wb]);
+            }
+        }
+        let n4: [&[f32]; 4] = std::array::from_fn(|k| &self.norm4[k * nb..][..nb]);
+
         out.clear();
         out.resize(n_channels * nb, 0.0);
         // Channels 0–17 from R1, 18–26 from R2: sum over the 4 normalisers of 0.5·min(v·N, 0.2).
         // Cells are independent, so four of them go through the same operations in SIMD lanes.
-        let whole = wb - wb % 4;
+        let whole = nb - nb % 4;
         let (clip, half) = (F32x4::splat(CLIP), F32x4::splat(0.5));
         let n_orient_out = n_channels.min(N_BINS + N_ORIENTS);
-        for (ch, plane) in out.chunks_exact_mut(nb).take(n_orient_out).enumerate() {
+        for (ch, o_plane) in out.chunks_exact_mut(nb).take(n_orient_out).enumerate() {
             let src = if ch < N_BINS {
                 &hist[ch * nb..][..nb]
             } else {
                 &insens[(ch - N_BINS) * nb..][..nb]
             };
-            for cy in 0..hb {
-                let (n_top, n_bot) = (&nm[cy * w1..][..w1], &nm[(cy + 1) * w1..][..w1]);
-                let (s_row, o_row) = (&src[cy * wb..][..wb], &mut plane[cy * wb..][..wb]);
-                for cx in (0..whole).step_by(4) {
-                    let v = F32x4::load(&s_row[cx..]);
-                    let mut acc = F32x4::zero();
-                    for n in [
-                        &n_bot[cx + 1..],
-                        &n_top[cx + 1..],
-                        &n_bot[cx..],
-                        &n_top[cx..],
-                    ] {
-                        acc = acc.add(v.mul(F32x4::load(n)).min(clip).mul(half));
-                    }
-                    acc.store(&mut o_row[cx..]);
+            for i in (0..whole).step_by(4) {
+                let v = F32x4::load(&src[i..]);
+                let mut acc = F32x4::zero();
+                for n in n4 {
+                    acc = acc.add(v.mul(F32x4::load(&n[i..])).min(clip).mul(half));
                 }
-                for cx in whole..wb {
-                    let v = s_row[cx];
-                    let mut acc = 0.0f32;
-                    for n in [n_bot[cx + 1], n_top[cx + 1], n_bot[cx], n_top[cx]] {
-                        acc += (v * n).min(CLIP) * 0.5;
-                    }
-                    o_row[cx] = acc;
+                acc.store(&mut o_plane[i..]);
+            }
+            for i in whole..nb {
+                let v = src[i];
+                let mut acc = 0.0f32;
+                for n in n4 {
+                    acc += (v * n[i]).min(CLIP) * 0.5;
                 }
+                o_plane[i] = acc;
             }
         }
         // Channels 27–30: texture, per normaliser the sum over the 18 sensitive bins of
@@ -608,20 +709,15 @@ impl Fhog {
             let n_tex = (n_channels - N_BINS - N_ORIENTS).min(4);
             let weight = F32x4::splat(TEXTURE_WEIGHT);
             for src in hist.chunks_exact(nb) {
-                for cy in 0..hb {
-                    let (n_top, n_bot) = (&nm[cy * w1..][..w1], &nm[(cy + 1) * w1..][..w1]);
-                    let s_row = &src[cy * wb..][..wb];
-                    let ns = [&n_bot[1..], &n_top[1..], n_bot, n_top];
-                    for (t, n) in ns.iter().enumerate().take(n_tex) {
-                        let t_row = &mut tex[t * nb + cy * wb..][..wb];
-                        for cx in (0..whole).step_by(4) {
-                            let v = F32x4::load(&s_row[cx..]);
-                            let add = v.mul(F32x4::load(&n[cx..])).min(clip).mul(weight);
-                            F32x4::load(&t_row[cx..]).add(add).store(&mut t_row[cx..]);
-                        }
-                        for cx in whole..wb {
-                            t_row[cx] += (s_row[cx] * n[cx]).min(CLIP) * TEXTURE_WEIGHT;
-                        }
+                for (t, n) in n4.iter().enumerate().take(n_tex) {
+                    let t_plane = &mut tex[t * nb..][..nb];
+                    for i in (0..whole).step_by(4) {
+                        let v = F32x4::load(&src[i..]);
+                        let add = v.mul(F32x4::load(&n[i..])).min(clip).mul(weight);
+                        F32x4::load(&t_plane[i..]).add(add).store(&mut t_plane[i..]);
+                    }
+                    for i in whole..nb {
+                        t_plane[i] += (src[i] * n[i]).min(CLIP) * TEXTURE_WEIGHT;
                     }
                 }
             }

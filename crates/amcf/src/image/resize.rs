@@ -157,7 +157,10 @@ pub struct Resizer {
     /// A source row assembled by a [`RowSource`] that cannot lend it.
     row_buf: Vec<u8>,
     /// RGB fractional area path: the rows of a block assembled by the source.
-    block_bufs: [Vec<u8>; BLOCK],
+    block_bufs: [Vec<u8>; BLOCK8],
+    /// RGB fractional area path (AVX2): a block of eight source rows interleaved, `[value][row]`.
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+    block_u8: Vec<u8>,
     /// RGB fractional area path: a block of source rows interleaved, `[value][row]` (f32).
     block: Vec<f32>,
     /// RGB fractional area path: the block's column sums, `[value][row]`.
@@ -168,6 +171,8 @@ pub struct Resizer {
 
 /// Source rows that the RGB fractional-area kernel filters together, one per SIMD lane.
 const BLOCK: usize = 4;
+/// Source rows per block of the AVX2 RGB fractional-area kernel.
+const BLOCK8: usize = 8;
 
 /// `cvRound` of a float32 (SSE2 `cvtss2si`: half to even), saturated to `uint8`.
 ///
@@ -185,6 +190,13 @@ trait Sample: Copy + Default {
     fn to_f32(self) -> f32;
     /// `saturate_cast` from the float32 accumulator of the area paths.
     fn from_f32(v: f32) -> Self;
+    /// [`Sample::from_f32`] of 16 values at once.
+    #[inline(always)]
+    fn from_f32_16(v: &[f32; 16], out: &mut [Self]) {
+        for (o, &x) in out[..16].iter_mut().zip(v) {
+            *o = Self::from_f32(x);
+        }
+    }
 }
 
 impl Sample for u8 {
@@ -195,6 +207,35 @@ impl Sample for u8 {
     #[inline]
     fn from_f32(v: f32) -> Self {
         round_u8(v)
+    }
+    #[inline(always)]
+    fn from_f32_16(v: &[f32; 16], out: &mut [Self]) {
+        let out = &mut out[..16];
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: SSE2 is part of x86-64; the loads read `v`'s 16 values and the store writes
+        // `out`'s 16 bytes. Lane by lane this is `round_u8`: maxps/minps give 0 for NaN (as
+        // NaN's conversion does) and clamp the rest; the rounded values are integers in
+        // [0, 255], which the truncating conversion and both packs keep.
+        unsafe {
+            use std::arch::x86_64::*;
+            let (zero, top, magic) = (
+                _mm_setzero_ps(),
+                _mm_set1_ps(255.0),
+                _mm_set1_ps(8_388_608.0),
+            );
+            let r = |i: usize| {
+                let x = _mm_loadu_ps(v.as_ptr().add(4 * i));
+                let x = _mm_min_ps(_mm_max_ps(x, zero), top);
+                _mm_cvttps_epi32(_mm_sub_ps(_mm_add_ps(x, magic), magic))
+            };
+            let lo = _mm_packs_epi32(r(0), r(1));
+            let hi = _mm_packs_epi32(r(2), r(3));
+            _mm_storeu_si128(out.as_mut_ptr().cast(), _mm_packus_epi16(lo, hi));
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        for (o, &x) in out.iter_mut().zip(v) {
+            *o = round_u8(x);
+        }
     }
 }
 
@@ -241,6 +282,29 @@ impl Resizer {
     /// cv::resize of an interleaved f32 image (`single` in the reference), same contract as
     /// [`Resizer::resize_u8`]; arithmetic in float32 (§17.7).
     pub fn resize_f32(&mut self, src: &ImageBuf<f32>, dst: &mut ImageBuf<f32>, interp: Interp) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::use_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
+            return unsafe { self.resize_f32_avx2(src, dst, interp) };
+        }
+        self.resize_f32_body(src, dst, interp);
+    }
+
+    /// [`Resizer::resize_f32`] compiled for AVX2 (the same operations per value).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn resize_f32_avx2(
+        &mut self,
+        src: &ImageBuf<f32>,
+        dst: &mut ImageBuf<f32>,
+        interp: Interp,
+    ) {
+        self.resize_f32_body(src, dst, interp);
+    }
+
+    /// The body of [`Resizer::resize_f32`], inlined into both of its copies.
+    #[inline(always)]
+    fn resize_f32_body(&mut self, src: &ImageBuf<f32>, dst: &mut ImageBuf<f32>, interp: Interp) {
         dst.reshape(dst.height, dst.width, src.channels);
         if dst.data.is_empty() {
             return;
@@ -287,6 +351,29 @@ impl Resizer {
         dst: &mut ImageBuf<u8>,
         interp: Interp,
     ) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::use_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
+            return unsafe { self.resize_rows_avx2(src, dst, interp) };
+        }
+        self.resize_rows_body(src, dst, interp);
+    }
+
+    /// [`Resizer::resize_rows`] compiled for AVX2 (the same operations per value).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn resize_rows_avx2<S: RowSource>(
+        &mut self,
+        src: &S,
+        dst: &mut ImageBuf<u8>,
+        interp: Interp,
+    ) {
+        self.resize_rows_body(src, dst, interp);
+    }
+
+    /// The body of [`Resizer::resize_rows`], inlined into both of its copies.
+    #[inline(always)]
+    fn resize_rows_body<S: RowSource>(&mut self, src: &S, dst: &mut ImageBuf<u8>, interp: Interp) {
         dst.reshape(dst.height, dst.width, src.channels());
         if dst.data.is_empty() {
             return;
@@ -374,6 +461,7 @@ impl Resizer {
 
     /// `resizeGeneric_` with `HResizeLinear`/`VResizeLinear` on `uint8` (fixed point). Each source
     /// row is filtered horizontally once, when an output row first needs it.
+    #[inline(always)]
     fn linear_u8<S: RowSource>(&mut self, src: &S, dst: &mut ImageBuf<u8>) {
         let cn = src.channels();
         let row_len = dst.width * cn;
@@ -392,7 +480,7 @@ impl Resizer {
             let s = src.row(y, buf);
             match cn {
                 1 => hpass_u8::<1>(s, xtab, out),
-                3 => hpass_u8::<3>(s, xtab, out),
+                3 => hpass_u8_rgb(s, xtab, out),
                 _ => hpass_u8_dyn(s, xtab, cn, out),
             }
         };
@@ -419,6 +507,7 @@ impl Resizer {
     }
 
     /// `resizeGeneric_` with `HResizeLinear`/`VResizeLinear` on float32.
+    #[inline(always)]
     fn linear_f32(&mut self, src: &ImageBuf<f32>, dst: &mut ImageBuf<f32>) {
         let cn = src.channels;
         let src_row_len = src.width * cn;
@@ -456,6 +545,7 @@ impl Resizer {
 
     /// `resizeArea_` on `uint8`: fractional INTER_AREA with float32 accumulation (fixtures README
     /// §3.1).
+    #[inline(always)]
     fn area_frac_u8<S: RowSource>(&mut self, src: &S, dst: &mut ImageBuf<u8>) {
         let cn = src.channels();
         if cn == 3 {
@@ -490,7 +580,13 @@ impl Resizer {
     /// [`Resizer::area_frac_u8`] for RGB, [`BLOCK`] source rows at a time: their values are
     /// interleaved so that each SIMD lane follows one row through the same column sums, in the
     /// same order, as the one-row code; the sums are then folded row by row.
+    #[inline(always)]
     fn area_frac_rgb<S: RowSource>(&mut self, src: &S, dst: &mut ImageBuf<u8>) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::use_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
+            return unsafe { self.area_frac_rgb_avx2(src, dst) };
+        }
         let [src_h, src_w] = src.size_hw();
         let row_len = dst.width * 3;
         let Resizer {
@@ -509,7 +605,7 @@ impl Resizer {
         block.resize(BLOCK * 3 * src_w, 0.0);
         block_acc.resize(BLOCK * row_len, 0.0);
         block_rows.resize(BLOCK * row_len, 0.0);
-        let [b0, b1, b2, b3] = block_bufs;
+        let [b0, b1, b2, b3, ..] = block_bufs;
         let mut dy = 0usize;
         let mut prev_keys = None;
         for sy in (0..src_h).step_by(BLOCK) {
@@ -572,7 +668,112 @@ impl Resizer {
         }
     }
 
+    /// [`Resizer::area_frac_rgb`] with [`BLOCK8`] source rows per block, one per AVX2 lane: the
+    /// rows' bytes are interleaved (`[value][row]`), widened to float32 where they are used, and
+    /// each lane performs the one-row code's multiplies and adds in its order (no FMA).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn area_frac_rgb_avx2<S: RowSource>(&mut self, src: &S, dst: &mut ImageBuf<u8>) {
+        use std::arch::x86_64::*;
+        const B: usize = BLOCK8;
+        let [src_h, src_w] = src.size_hw();
+        let row_len = dst.width * 3;
+        let Resizer {
+            area_x,
+            area_starts,
+            area_scale_y,
+            carry,
+            block_bufs,
+            block_u8,
+            block_acc,
+            block_rows,
+            ..
+        } = self;
+        carry.clear();
+        carry.resize(row_len, 0.0);
+        block_u8.resize(B * 3 * src_w, 0);
+        block_acc.resize(B * row_len, 0.0);
+        block_rows.resize(B * row_len, 0.0);
+        let mut dy = 0usize;
+        let mut prev_keys = None;
+        for sy in (0..src_h).step_by(B) {
+            // A short last block repeats its last row in the unused lanes.
+            let y = |k: usize| (sy + k).min(src_h - 1);
+            // A block of the same rows as the last one (a replicated border) has its sums.
+            let keys: [usize; B] = std::array::from_fn(|k| src.row_key(y(k)));
+            if prev_keys != Some(keys) {
+                prev_keys = Some(keys);
+                {
+                    let [b0, b1, b2, b3, b4, b5, b6, b7] = &mut *block_bufs;
+                    let rows = [
+                        src.row(y(0), b0),
+                        src.row(y(1), b1),
+                        src.row(y(2), b2),
+                        src.row(y(3), b3),
+                        src.row(y(4), b4),
+                        src.row(y(5), b5),
+                        src.row(y(6), b6),
+                        src.row(y(7), b7),
+                    ];
+                    crate::simd::interleave8_u8(rows, block_u8);
+                }
+                for (a, range) in block_acc
+                    .chunks_exact_mut(3 * B)
+                    .zip(area_starts.windows(2))
+                {
+                    let mut sum = [_mm256_setzero_ps(); 3];
+                    for r in &area_x[range[0]..range[1]] {
+                        let alpha = _mm256_set1_ps(r.alpha);
+                        let px = &block_u8[3 * B * r.src..3 * B * (r.src + r.len)];
+                        let mut q = px.as_ptr();
+                        for _ in 0..r.len {
+                            for (c, v) in sum.iter_mut().enumerate() {
+                                // SAFETY: `px` holds 3·8 bytes per pixel of the run; this
+                                // reads bytes 8c..8c + 8 of the current pixel's 24.
+                                let b = _mm_loadl_epi64(q.add(B * c).cast());
+                                let f = _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(b));
+                                *v = _mm256_add_ps(*v, _mm256_mul_ps(f, alpha));
+                            }
+                            q = q.add(3 * B);
+                        }
+                    }
+                    let a = &mut a[..3 * B];
+                    for (c, v) in sum.iter().enumerate() {
+                        // SAFETY: `a` holds 3·8 values; this writes values 8c..8c + 8.
+                        _mm256_storeu_ps(a.as_mut_ptr().add(B * c), *v);
+                    }
+                }
+                // `[value][row]` back to rows, 4 values × 4 rows at a time.
+                let whole = row_len - row_len % 4;
+                for k in (0..whole).step_by(4) {
+                    for half in 0..2 {
+                        let m = std::array::from_fn(|i| {
+                            F32x4::load(&block_acc[B * (k + i) + 4 * half..])
+                        });
+                        for (j, v) in F32x4::transpose4(m).iter().enumerate() {
+                            v.store(&mut block_rows[(4 * half + j) * row_len + k..]);
+                        }
+                    }
+                }
+                for k in whole..row_len {
+                    for j in 0..B {
+                        block_rows[j * row_len + k] = block_acc[B * k + j];
+                    }
+                }
+            }
+            for (k, acc) in block_rows.chunks_exact(row_len).enumerate() {
+                if sy + k < src_h {
+                    dy = fold_area_row(sy + k, src_h, acc, carry, dy, *area_scale_y, dst);
+                }
+            }
+        }
+    }
+
     /// `resizeArea_` on float32, as [`Resizer::area_frac_u8`].
+    #[inline(always)]
     fn area_frac_f32(&mut self, src: &ImageBuf<f32>, dst: &mut ImageBuf<f32>) {
         let cn = src.channels;
         let src_row_len = src.width * cn;
@@ -597,6 +798,7 @@ impl Resizer {
 
     /// `resizeAreaFast_` on `uint8`: exact integer box sums times `1/area` (float32), half to
     /// even. The sums are integers, so adding the block's rows first changes nothing.
+    #[inline(always)]
     fn area_fast_u8<S: RowSource>(
         &mut self,
         src: &S,
@@ -631,7 +833,7 @@ impl Resizer {
 
 /// One output row of `resizeAreaFast_` from the column sums of its block: `kx` consecutive
 /// pixels per output pixel, `CN` channels.
-#[inline]
+#[inline(always)]
 fn box_sums<const CN: usize>(colsum: &[u32], kx: usize, scale: f32, out: &mut [u8]) {
     for (px, block) in out.chunks_exact_mut(CN).zip(colsum.chunks_exact(kx * CN)) {
         let mut sum = [0u32; CN];
@@ -647,6 +849,7 @@ fn box_sums<const CN: usize>(colsum: &[u32], kx: usize, scale: f32, out: &mut [u
 }
 
 /// [`box_sums`] for any channel count.
+#[inline(always)]
 fn box_sums_dyn(colsum: &[u32], kx: usize, cn: usize, scale: f32, out: &mut [u8]) {
     for (px, block) in out.chunks_exact_mut(cn).zip(colsum.chunks_exact(kx * cn)) {
         for (c, v) in px.iter_mut().enumerate() {
@@ -662,6 +865,7 @@ fn box_sums_dyn(colsum: &[u32], kx: usize, cn: usize, scale: f32, out: &mut [u8]
 /// When `(dy + 1)·scale_y ≤ sy + 1` (float32) or `sy` is the last row, output row `dy` is
 /// written: the fraction `β = max(sy + 1 − (dy + 1)·scale_y, 0)` of this row goes to the next
 /// output row (dropped when `|β| < 1e-3`), the rest completes `dy`. Otherwise the row is added.
+#[inline(always)]
 fn fold_area_row<T: Sample>(
     sy: usize,
     src_h: usize,
@@ -682,15 +886,36 @@ fn fold_area_row<T: Sample>(
     let beta1 = 1.0 - beta;
     let row_len = acc.len();
     if let Some(out) = dst.data.get_mut(dy * row_len..(dy + 1) * row_len) {
+        let carry = &mut carry[..row_len];
+        // Sixteen values at a time through a small buffer, so that the conversion can run in
+        // SIMD lanes; the float operations per value are unchanged.
+        let whole = row_len - row_len % 16;
+        let mut v = [0.0f32; 16];
         if f64::from(beta.abs()) < 1e-3 {
-            for ((d, &a), k) in out.iter_mut().zip(acc).zip(carry.iter_mut()) {
-                *d = T::from_f32(*k + a);
-                *k = 0.0;
+            for i in (0..whole).step_by(16) {
+                let (a, k) = (&acc[i..i + 16], &mut carry[i..i + 16]);
+                for j in 0..16 {
+                    v[j] = k[j] + a[j];
+                    k[j] = 0.0;
+                }
+                T::from_f32_16(&v, &mut out[i..i + 16]);
+            }
+            for i in whole..row_len {
+                out[i] = T::from_f32(carry[i] + acc[i]);
+                carry[i] = 0.0;
             }
         } else {
-            for ((d, &a), k) in out.iter_mut().zip(acc).zip(carry.iter_mut()) {
-                *d = T::from_f32(*k + a * beta1);
-                *k = a * beta;
+            for i in (0..whole).step_by(16) {
+                let (a, k) = (&acc[i..i + 16], &mut carry[i..i + 16]);
+                for j in 0..16 {
+                    v[j] = k[j] + a[j] * beta1;
+                    k[j] = a[j] * beta;
+                }
+                T::from_f32_16(&v, &mut out[i..i + 16]);
+            }
+            for i in whole..row_len {
+                out[i] = T::from_f32(carry[i] + acc[i] * beta1);
+                carry[i] = acc[i] * beta;
             }
         }
     }
@@ -700,6 +925,7 @@ fn fold_area_row<T: Sample>(
 /// One source row of the fractional INTER_AREA pass, `CN` channels: OpenCV's `buf`, i.e. per
 /// output column `0 + S[src]·alpha + ...` over its terms in table order, in float32. Keeping the
 /// running sum in registers changes no rounding.
+#[inline(always)]
 fn accumulate_row<T: Sample, const CN: usize>(
     s: &[T],
     runs: &[AreaRun],
@@ -720,6 +946,7 @@ fn accumulate_row<T: Sample, const CN: usize>(
 }
 
 /// [`accumulate_row`] for any channel count.
+#[inline(always)]
 fn accumulate_row_dyn<T: Sample>(
     s: &[T],
     runs: &[AreaRun],
@@ -842,7 +1069,7 @@ fn build_area_table(
 /// Horizontal fixed-point pass on one `uint8` source row, `CN` channels:
 /// `(S[i0]·w0 + S[i1]·w1) >> 4` per element, the value the vertical pass shifts first. For
 /// `uint8` input `S ≤ 255·2048`, so the shifted value fits in 16 bits.
-#[inline]
+#[inline(always)]
 fn hpass_u8<const CN: usize>(s: &[u8], xtab: &[Tap], out: &mut [i16]) {
     for (o, t) in out.chunks_exact_mut(CN).zip(xtab) {
         let (p0, p1) = (t.i0 * CN, t.i1 * CN);
@@ -854,7 +1081,58 @@ fn hpass_u8<const CN: usize>(s: &[u8], xtab: &[Tap], out: &mut [i16]) {
     }
 }
 
+/// [`hpass_u8`] for RGB: on x86-64 each output pixel's three channels go through one SSE2
+/// multiply-add of 16-bit pairs (`a·w0 + b·w1` in 32 bits, exactly the scalar integer sum,
+/// then `>> 4`; the result is at most 32640, so the packing to 16 bits saturates nothing).
+/// Pixels whose 4-byte loads would pass the row's end, or whose weights do not fit 16 bits,
+/// take the scalar code.
+#[inline(always)]
+fn hpass_u8_rgb(s: &[u8], xtab: &[Tap], out: &mut [i16]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::*;
+        let n = (out.len() / 3).min(xtab.len());
+        let fits = |w: i32| (0..=i32::from(i16::MAX)).contains(&w);
+        // Pixels k < safe read 4 bytes at both taps inside `s` and write 4 values inside `out`
+        // (k + 1 < n); the taps' indices grow with k, so the others are at the end.
+        let mut safe = n.saturating_sub(1);
+        while safe > 0 {
+            let t = &xtab[safe - 1];
+            if 3 * t.i0.max(t.i1) + 4 <= s.len() {
+                break;
+            }
+            safe -= 1;
+        }
+        if xtab[..safe].iter().all(|t| fits(t.wi[0]) && fits(t.wi[1])) {
+            let zero = unsafe { _mm_setzero_si128() };
+            for (k, t) in xtab[..safe].iter().enumerate() {
+                let [w0, w1] = t.wi;
+                // SAFETY: SSE2 is part of x86-64; for k < safe the 4-byte loads at 3·i0 and
+                // 3·i1 lie inside `s` and the 4-value store at 3k inside `out` (see above;
+                // its 4th value is the next pixel's, rewritten by it).
+                unsafe {
+                    let pa = s.as_ptr().add(3 * t.i0).cast::<i32>().read_unaligned();
+                    let pb = s.as_ptr().add(3 * t.i1).cast::<i32>().read_unaligned();
+                    let ab = _mm_unpacklo_epi8(
+                        _mm_unpacklo_epi8(_mm_cvtsi32_si128(pa), _mm_cvtsi32_si128(pb)),
+                        zero,
+                    );
+                    let w = _mm_set1_epi32((w1 << 16) | (w0 & 0xffff));
+                    let v = _mm_srai_epi32::<4>(_mm_madd_epi16(ab, w));
+                    _mm_storel_epi64(out.as_mut_ptr().add(3 * k).cast(), _mm_packs_epi32(v, v));
+                }
+            }
+        } else {
+            safe = 0;
+        }
+        hpass_u8::<3>(s, &xtab[safe..n], &mut out[3 * safe..3 * n]);
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    hpass_u8::<3>(s, xtab, out);
+}
+
 /// [`hpass_u8`] for any channel count.
+#[inline(always)]
 fn hpass_u8_dyn(s: &[u8], xtab: &[Tap], cn: usize, out: &mut [i16]) {
     for (o, t) in out.chunks_exact_mut(cn).zip(xtab) {
         let (p0, p1) = (t.i0 * cn, t.i1 * cn);
@@ -865,6 +1143,7 @@ fn hpass_u8_dyn(s: &[u8], xtab: &[Tap], cn: usize, out: &mut [i16]) {
     }
 }
 /// Horizontal float32 pass on one source row; right-border columns copy `S[i0]`.
+#[inline(always)]
 fn hpass_f32(s: &[f32], xtab: &[Tap], cn: usize, out: &mut [f32]) {
     for (o, t) in out.chunks_exact_mut(cn).zip(xtab) {
         let (p0, p1) = (t.i0 * cn, t.i1 * cn);
@@ -883,6 +1162,7 @@ fn hpass_f32(s: &[f32], xtab: &[Tap], cn: usize, out: &mut [f32]) {
 /// `((b0·(S0>>4))>>16) + ((b1·(S1>>4))>>16) + 2 >> 2` with arithmetic shifts, not the textbook
 /// `(b0·S0 + b1·S1 + 2^21) >> 22`. The rows hold `S >> 4` already; the products are OpenCV's
 /// 16-bit multiply-high, and the result is at most 255 (the clamp mirrors the final `packus`).
+#[inline(always)]
 fn vpass_u8(s0: &[i16], s1: &[i16], w: [i32; 2], out: &mut [u8]) {
     let [b0, b1] = w;
     let n = out.len().min(s0.len()).min(s1.len());
@@ -906,6 +1186,7 @@ fn vpass_u8(s0: &[i16], s1: &[i16], w: [i32; 2], out: &mut [u8]) {
 
 /// `resizeAreaFast_` on float32: the block is summed in row-major order, four values at a time
 /// (`sum += ((a + b) + c) + d`, then one by one), then multiplied by `1/area`.
+#[inline(always)]
 fn area_fast_f32(src: &ImageBuf<f32>, dst: &mut ImageBuf<f32>, kx: usize, ky: usize) {
     let cn = src.channels;
     let src_row_len = src.width * cn;
@@ -1172,6 +1453,47 @@ mod tests {
             Resizer::new().resize_u8(&one_src, &mut one, Interp::Area);
             let got: Vec<u8> = dst.data.iter().skip(c).step_by(3).copied().collect();
             assert_eq!(got, one.data, "area fast channel {c}");
+        }
+    }
+
+    #[test]
+    fn rgb_hpass_equals_the_generic_one() {
+        for (src_w, dst_w) in [(5usize, 13usize), (13, 5), (37, 148), (1, 4), (64, 64)] {
+            let s: Vec<u8> = (0..3 * src_w).map(|i| (i * 89 % 256) as u8).collect();
+            let mut xtab = Vec::new();
+            let inv = dst_w as f64 / src_w as f64;
+            build_taps(&mut xtab, src_w, dst_w, 1.0 / inv, inv, false, true);
+            let (mut a, mut b) = (vec![0i16; 3 * dst_w], vec![0i16; 3 * dst_w]);
+            hpass_u8::<3>(&s, &xtab, &mut a);
+            hpass_u8_rgb(&s, &xtab, &mut b);
+            assert_eq!(a, b, "{src_w} -> {dst_w}");
+        }
+    }
+
+    #[test]
+    fn sixteen_value_rounding_equals_round_u8() {
+        let edge = [
+            f32::NAN,
+            -0.0,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            0.5,
+            1.5,
+            2.5,
+            254.5,
+            255.5,
+            -3.0,
+            0.49999997,
+            127.50001,
+            1e30,
+            -1e-30,
+            7.0,
+            200.25,
+        ];
+        let mut out = [0u8; 16];
+        u8::from_f32_16(&edge, &mut out);
+        for (o, &v) in out.iter().zip(&edge) {
+            assert_eq!(*o, round_u8(v), "{v}");
         }
     }
 
