@@ -2,52 +2,13 @@
 //! `error:` line and a non-zero exit, never a panic or a wrong box (docs/reliability.md,
 //! "Bad input checklist").
 
+mod common;
+
 use std::path::Path;
-use std::process::{Command, Output};
+
+use common::{amcf, assert_clean_failure, assert_success, stderr};
 
 use image::{DynamicImage, ImageBuffer, Luma, LumaA, Rgb, Rgba};
-
-fn amcf(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_amcf"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run amcf")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-/// Exactly one `error: ` line on standard error containing every needle, a non-zero exit,
-/// nothing on standard output (no box is printed for a run that failed).
-#[track_caller]
-fn assert_clean_failure(o: &Output, needles: &[&str]) {
-    let e = stderr(o);
-    assert!(!o.status.success(), "expected failure, got success: {e}");
-    assert_ne!(o.status.code(), None, "killed by a signal: {e}");
-    let lines: Vec<&str> = e.lines().collect();
-    assert_eq!(lines.len(), 1, "stderr should be one line:\n{e}");
-    assert!(lines[0].starts_with("error: "), "{e}");
-    assert!(
-        !e.contains("panicked") && !e.contains("internal error"),
-        "{e}"
-    );
-    for n in needles {
-        assert!(e.contains(n), "`{n}` not in: {e}");
-    }
-    assert_eq!(stdout(o), "", "boxes printed by a failed run");
-}
-
-#[track_caller]
-fn assert_success(o: &Output) -> String {
-    assert!(o.status.success(), "{}", stderr(o));
-    stdout(o)
-}
 
 /// Frame `k` of a textured scene with a bright patterned block moving 2 px right per frame,
 /// as 8-bit RGB. With `gray` every pixel has r = g = b.

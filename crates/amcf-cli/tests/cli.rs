@@ -1,30 +1,10 @@
 //! The `amcf` binary end to end: outputs, JSON keys, and one-line errors with a non-zero exit.
 
+mod common;
+
 use std::path::Path;
-use std::process::{Command, Output};
 
-fn amcf(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_amcf"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run amcf")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// Fails with exactly one line on standard error starting with `error:` and no backtrace.
-fn assert_clean_failure(o: &Output, needle: &str) {
-    assert!(!o.status.success(), "expected failure, got success");
-    let e = stderr(o);
-    let lines: Vec<&str> = e.lines().collect();
-    assert_eq!(lines.len(), 1, "stderr should be one line:\n{e}");
-    assert!(lines[0].starts_with("error: "), "{e}");
-    assert!(e.contains(needle), "`{needle}` not in: {e}");
-    assert!(!e.contains("panicked") && !e.contains("backtrace"), "{e}");
-}
+use common::{amcf, assert_clean_failure, stderr};
 
 /// A small sequence folder of PNG frames with a bright square moving right.
 fn synthetic_sequence(dir: &Path, frames: usize, gt: bool) {
@@ -99,7 +79,7 @@ fn track_without_ground_truth_needs_init() {
     let seq = t.path().join("nogt");
     synthetic_sequence(&seq, 3, false);
     let o = amcf(&["track", seq.to_str().unwrap()], t.path());
-    assert_clean_failure(&o, "--init");
+    assert_clean_failure(&o, &["--init"]);
     let o = amcf(
         &[
             "track",
@@ -127,28 +107,28 @@ fn errors_are_one_line_and_a_non_zero_exit() {
     let t = tempfile::tempdir().unwrap();
     assert_clean_failure(
         &amcf(&["track", "no/such/folder"], t.path()),
-        "no/such/folder",
+        &["no/such/folder"],
     );
     std::fs::create_dir_all(t.path().join("empty/img")).unwrap();
-    assert_clean_failure(&amcf(&["track", "empty"], t.path()), "no .jpg");
+    assert_clean_failure(&amcf(&["track", "empty"], t.path()), &["no .jpg"]);
     let seq = t.path().join("corrupt");
     synthetic_sequence(&seq, 3, true);
     std::fs::write(seq.join("img/0002.png"), b"\x89PNG\r\n\x1a\nnot really").unwrap();
-    assert_clean_failure(&amcf(&["track", "corrupt"], t.path()), "0002.png");
+    assert_clean_failure(&amcf(&["track", "corrupt"], t.path()), &["0002.png"]);
     let seq = t.path().join("badbox");
     synthetic_sequence(&seq, 2, false);
     assert_clean_failure(
         &amcf(&["track", "badbox", "--init", "500,500,10,10"], t.path()),
-        "outside",
+        &["outside"],
     );
     assert_clean_failure(
         &amcf(&["track", "badbox", "--init", "1,2,3"], t.path()),
-        "4 numbers",
+        &["4 numbers"],
     );
     std::fs::write(seq.join("groundtruth_rect.txt"), "1,2,3\n").unwrap();
     assert_clean_failure(
         &amcf(&["track", "badbox"], t.path()),
-        "groundtruth_rect.txt:1",
+        &["groundtruth_rect.txt:1"],
     );
 }
 

@@ -7,21 +7,16 @@
 //! of the CLI's.
 #![cfg(not(feature = "video"))]
 
+mod common;
+
 use std::collections::BTreeMap;
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
+/// Runs `amcf` in `cwd` and requires success.
 fn amcf(args: &[&str], cwd: &Path) -> Output {
-    let o = Command::new(env!("CARGO_BIN_EXE_amcf"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run amcf");
-    assert!(
-        o.status.success(),
-        "amcf {args:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let o = common::amcf(args, cwd);
+    common::assert_success(&o);
     o
 }
 

@@ -1,21 +1,13 @@
 //! `amcf track` end to end on a small synthetic sequence folder: frame selection, rendering to a
 //! GIF, a PNG folder and (feature `video`) an MP4 that is then tracked in turn.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+
+use common::stderr;
 
 use amcf_eval::synthetic::SyntheticSequence;
-
-fn amcf(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_amcf"))
-        .args(args)
-        .output()
-        .expect("run amcf")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 /// A 24-frame 160x120 sequence folder (img/ + groundtruth_rect.txt) in a fresh temp folder.
 fn sequence_folder(tmp: &Path) -> PathBuf {
@@ -57,19 +49,22 @@ fn selection_and_rendering_to_gif_and_png_folder() {
     let seq = sequence_folder(tmp.path());
     let boxes = tmp.path().join("boxes.txt");
     let gif = tmp.path().join("out.gif");
-    let o = amcf(&[
-        "track",
-        s(&seq),
-        "--start",
-        "2",
-        "--stride",
-        "3",
-        "-o",
-        s(&boxes),
-        "--render",
-        s(&gif),
-        "--confidence",
-    ]);
+    let o = common::amcf(
+        &[
+            "track",
+            s(&seq),
+            "--start",
+            "2",
+            "--stride",
+            "3",
+            "-o",
+            s(&boxes),
+            "--render",
+            s(&gif),
+            "--confidence",
+        ],
+        ".",
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     // Frames 2, 5, ..., 23.
     let text = std::fs::read_to_string(&boxes).unwrap();
@@ -83,17 +78,20 @@ fn selection_and_rendering_to_gif_and_png_folder() {
     );
 
     let pngs = tmp.path().join("frames");
-    let o = amcf(&[
-        "track",
-        s(&seq),
-        "--end",
-        "6",
-        "--render",
-        s(&pngs),
-        "-q",
-        "--prefetch",
-        "0",
-    ]);
+    let o = common::amcf(
+        &[
+            "track",
+            s(&seq),
+            "--end",
+            "6",
+            "--render",
+            s(&pngs),
+            "-q",
+            "--prefetch",
+            "0",
+        ],
+        ".",
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), 6);
     let mut names: Vec<String> = std::fs::read_dir(&pngs)
@@ -119,13 +117,13 @@ fn bad_selections_and_missing_boxes_are_one_line_errors() {
     ] {
         let mut a = vec!["track", s(&seq)];
         a.extend(args);
-        let o = amcf(&a);
+        let o = common::amcf(&a, ".");
         assert!(!o.status.success());
         let e = stderr(&o);
         assert!(e.contains(needle) && e.lines().count() == 1, "{a:?}: {e}");
     }
     std::fs::remove_file(seq.join("groundtruth_rect.txt")).unwrap();
-    let o = amcf(&["track", s(&seq)]);
+    let o = common::amcf(&["track", s(&seq)], ".");
     assert!(!o.status.success());
     assert!(stderr(&o).contains("--init"), "{}", stderr(&o));
 }
@@ -145,7 +143,7 @@ fn video_without_the_feature_says_how_to_rebuild() {
             "out.mkv",
         ],
     ] {
-        let o = amcf(&args);
+        let o = common::amcf(&args, ".");
         assert!(!o.status.success());
         let e = stderr(&o);
         assert_eq!(e.lines().count(), 1, "{e}");
@@ -159,7 +157,7 @@ fn rendered_mp4_can_be_tracked_again() {
     let tmp = tempfile::tempdir().unwrap();
     let seq = sequence_folder(tmp.path());
     let mp4 = tmp.path().join("out.mp4");
-    let o = amcf(&["track", s(&seq), "--render", s(&mp4), "-q"]);
+    let o = common::amcf(&["track", s(&seq), "--render", s(&mp4), "-q"], ".");
     assert!(o.status.success(), "{}", stderr(&o));
     let first = String::from_utf8_lossy(&o.stdout)
         .lines()
@@ -167,13 +165,16 @@ fn rendered_mp4_can_be_tracked_again() {
         .unwrap()
         .to_string();
     // The rendered video, boxes drawn in, tracked from the same initial box, stride 2.
-    let o = amcf(&["track", s(&mp4), "--init", &first, "--stride", "2", "-q"]);
+    let o = common::amcf(
+        &["track", s(&mp4), "--init", &first, "--stride", "2", "-q"],
+        ".",
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), 12);
     // A corrupt video is a one-line error naming the file.
     let bad = tmp.path().join("bad.mkv");
     std::fs::write(&bad, vec![0x1a; 4096]).unwrap();
-    let o = amcf(&["track", s(&bad), "--init", "1,1,10,10"]);
+    let o = common::amcf(&["track", s(&bad), "--init", "1,1,10,10"], ".");
     assert!(!o.status.success());
     let e = stderr(&o);
     assert!(e.contains("bad.mkv") && e.lines().count() == 1, "{e}");
