@@ -89,6 +89,18 @@ pub enum TrackState {
 }
 
 impl TrackState {
+    /// `Lost` below `lost_below`, `Uncertain` below `uncertain_below`, else `Tracking` (the
+    /// thresholds of [`Params`](crate::Params), calibrated in docs/reliability.md).
+    pub fn of_confidence(confidence: f32, lost_below: f32, uncertain_below: f32) -> Self {
+        if confidence < lost_below {
+            TrackState::Lost
+        } else if confidence < uncertain_below {
+            TrackState::Uncertain
+        } else {
+            TrackState::Tracking
+        }
+    }
+
     /// Lower-case name: `tracking`, `uncertain`, `lost`.
     pub fn as_str(self) -> &'static str {
         match self {
@@ -164,6 +176,23 @@ mod tests {
         );
         let flat = ResponseStats::of_map(&[2.0; 9], 3, (1, 1));
         assert_eq!((flat.peak, flat.psr, flat.apce), (2.0, 0.0, 0.0));
+    }
+
+    #[test]
+    fn states_from_the_thresholds() {
+        let of = |c| TrackState::of_confidence(c, 0.22, 0.30);
+        assert_eq!(of(0.0), TrackState::Lost);
+        assert_eq!(of(0.2199), TrackState::Lost);
+        assert_eq!(of(0.22), TrackState::Uncertain);
+        assert_eq!(of(0.2999), TrackState::Uncertain);
+        assert_eq!(of(0.30), TrackState::Tracking);
+        assert_eq!(of(1.0), TrackState::Tracking);
+        // Equal thresholds leave no uncertain band.
+        assert_eq!(
+            TrackState::of_confidence(0.5, 0.5, 0.5),
+            TrackState::Tracking
+        );
+        assert_eq!(TrackState::of_confidence(0.4, 0.5, 0.5), TrackState::Lost);
     }
 
     #[test]

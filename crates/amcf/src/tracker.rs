@@ -577,13 +577,7 @@ impl State {
         } else {
             0.0
         };
-        let state = if confidence < p.lost_below {
-            TrackState::Lost
-        } else if confidence < p.uncertain_below {
-            TrackState::Uncertain
-        } else {
-            TrackState::Tracking
-        };
+        let state = TrackState::of_confidence(confidence, p.lost_below, p.uncertain_below);
         Track {
             bbox,
             confidence,
