@@ -107,7 +107,7 @@ def measures(rows, conf_col):
         for i in range(len(v)):
             if math.isnan(v[i]):
                 continue
-            if hist:
+            if hist and np.mean(hist) > 0:
                 rel[i] = v[i] / np.mean(hist)
             hist.append(v[i])
         out["rel_" + key] = rel

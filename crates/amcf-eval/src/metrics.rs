@@ -76,15 +76,15 @@ pub enum EvalError {
         /// Rows in the annotation.
         annotation: usize,
     },
-    /// A confidence column given on write does not match the boxes.
-    #[error(
-        "{confidence} confidence values for {boxes} boxes: give one confidence per box, or none"
-    )]
-    ConfidenceLength {
+    /// An extra column (confidence or state) given on write does not match the boxes.
+    #[error("{values} {column} values for {boxes} boxes: give one {column} per box, or none")]
+    ColumnLength {
+        /// Which column: `confidence` or `state`.
+        column: &'static str,
         /// Boxes to write.
         boxes: usize,
-        /// Confidence values given.
-        confidence: usize,
+        /// Values given.
+        values: usize,
     },
     /// A sequence has no frames (empty annotation), so it cannot be scored.
     #[error(

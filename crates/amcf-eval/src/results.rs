@@ -57,15 +57,19 @@ pub fn format_results_with_state(
     confidence: Option<&[f64]>,
     state: Option<&[TrackState]>,
 ) -> Result<String> {
-    for len in [confidence.map(<[f64]>::len), state.map(<[TrackState]>::len)]
-        .into_iter()
-        .flatten()
-    {
-        if len != boxes.len() {
-            return Err(EvalError::ConfidenceLength {
-                boxes: boxes.len(),
-                confidence: len,
-            });
+    for (column, len) in [
+        ("confidence", confidence.map(<[f64]>::len)),
+        ("state", state.map(<[TrackState]>::len)),
+    ] {
+        match len {
+            Some(values) if values != boxes.len() => {
+                return Err(EvalError::ColumnLength {
+                    column,
+                    boxes: boxes.len(),
+                    values,
+                })
+            }
+            _ => {}
         }
     }
     let mut out = String::with_capacity(boxes.len() * 24);
@@ -258,11 +262,17 @@ mod tests {
         assert!(crate::dataset::parse_groundtruth("1,2,3,4,lost\n", &path).is_err());
         assert!(matches!(
             format_results(&boxes, Some(&conf[..1])),
-            Err(EvalError::ConfidenceLength {
+            Err(EvalError::ColumnLength {
+                column: "confidence",
                 boxes: 3,
-                confidence: 1
+                values: 1
             })
         ));
+        let e = format_results_with_state(&boxes, None, Some(&states)).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "2 state values for 3 boxes: give one state per box, or none"
+        );
         let _ = std::fs::remove_dir_all(&dir);
     }
 

@@ -107,7 +107,8 @@ pub struct FrameInfo {
     pub scale_index: Option<usize>,
     /// The current scale factor.
     pub scale_factor: f64,
-    /// pHash difference score against the last selected view (eq. 5).
+    /// pHash difference score against the last selected view (eq. 5); NaN on a frame that did
+    /// not train (below [`Params::update_min_confidence`]).
     pub dif_score: f64,
     /// Whether this frame's view entered the memory.
     pub view_selected: bool,
@@ -207,6 +208,7 @@ impl Tracker {
         } else {
             // No model update on a frame the tracker does not trust (LMCF-style gating).
             state.info.view_selected = false;
+            state.info.dif_score = f64::NAN;
             state.info.pos = state.pos;
         }
         state.info.frame += 1;

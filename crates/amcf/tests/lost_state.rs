@@ -152,6 +152,10 @@ fn gates_keep_untrusted_frames_out_of_the_models() {
     let info = t.frame_info().unwrap();
     assert_eq!(info.gray_weight, 1.0 / 38.0);
     assert_eq!(info.num_view, 1);
+    assert!(
+        info.dif_score.is_nan(),
+        "no pHash on a frame that did not train"
+    );
     let (_, _, t) = run(Params::default());
     assert_ne!(t.frame_info().unwrap().gray_weight, 1.0 / 38.0);
 }
