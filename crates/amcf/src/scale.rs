@@ -15,6 +15,23 @@ use crate::params::Params;
 /// fHOG channels of a scale sample (all but the zero channel).
 pub const SCALE_HOG_CHANNELS: usize = 31;
 
+/// What [`ScaleFilter::sample`] does with the fHOG of the last detection's crops.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Reuse {
+    /// Compute every crop.
+    None,
+    /// Compute every crop and remember each size's fHOG (a detection).
+    Remember,
+    /// Take the remembered fHOG of sizes the detection cropped (same frame and centre).
+    Detected,
+}
+
+/// Whether crop size `a` comes before `b` in the order of shrinking scales (`a` is larger in
+/// some side and not smaller in the other).
+fn larger(a: [usize; 2], b: [usize; 2]) -> bool {
+    a != b && a[0] >= b[0] && a[1] >= b[1]
+}
+
 /// The scale filter's constants, model and scratch.
 #[derive(Debug)]
 pub struct ScaleFilter {
@@ -45,6 +62,14 @@ pub struct ScaleFilter {
     initialised: bool,
     /// `(pos, scale_factor)` of the sample `spec` holds from the last [`ScaleFilter::detect`].
     detected: Option<([f64; 2], f64)>,
+    /// The crop sizes of the last detection's scales and their fHOG (before the scale window),
+    /// `n × rows`: training on the same frame at the same centre but a new scale factor crops
+    /// mostly the same sizes again (the factors are powers of one step), and a crop of the same
+    /// size around the same centre is the same patch, so its fHOG is taken from here.
+    detected_sizes: Vec<[usize; 2]>,
+    detected_hogs: Vec<f32>,
+    /// The centre of the crops in `detected_sizes` (on the frame of the last detection).
+    detected_pos: Option<[f64; 2]>,
 }
 
 impl ScaleFilter {
@@ -107,6 +132,9 @@ impl ScaleFilter {
             resp: vec![0.0; n],
             initialised: false,
             detected: None,
+            detected_sizes: Vec::with_capacity(n),
+            detected_hogs: vec![0.0; rows * n],
+            detected_pos: None,
         }
     }
 
@@ -120,30 +148,67 @@ impl ScaleFilter {
         &self.factors
     }
 
+    /// The crop size of scale `s` at `scale_factor`: `floor(base · factor)`, at least 2.
+    fn crop_size(&self, scale_factor: f64, s: usize) -> [usize; 2] {
+        let f = scale_factor * self.factors[s];
+        [
+            ((self.base_target_sz[0] * f).floor() as usize).max(2),
+            ((self.base_target_sz[1] * f).floor() as usize).max(2),
+        ]
+    }
+
     /// The sample matrix (rows × scales), fHOG of each scaled crop times the scale window, and
-    /// its FFT along the scales.
-    fn sample(&mut self, frame: &Frame, pos: [f64; 2], scale_factor: f64) {
+    /// its FFT along the scales. With `remember`, the crop sizes and their fHOG are kept for
+    /// [`ScaleFilter::learn_on_detected_frame`]; with `reuse`, crops of a size the last
+    /// detection sampled take its fHOG (the caller guarantees the same frame and centre).
+    fn sample(&mut self, frame: &Frame, pos: [f64; 2], scale_factor: f64, mode: Reuse) {
         let (n, rows) = (self.n, self.rows);
+        if mode == Reuse::Remember {
+            self.detected_sizes.clear();
+            self.detected_pos = Some(pos);
+        }
         let mut last_sz = None;
+        // The detection's sizes shrink with s, and so do these: one forward walk finds them.
+        let mut j = 0;
         for s in 0..n {
-            let f = scale_factor * self.factors[s];
-            let sz = [
-                ((self.base_target_sz[0] * f).floor() as usize).max(2),
-                ((self.base_target_sz[1] * f).floor() as usize).max(2),
-            ];
+            let sz = self.crop_size(scale_factor, s);
             // Neighbouring scales of a small target often floor to the same crop size: the
             // same crop around the same centre, hence the same patch and fHOG.
             if last_sz != Some(sz) {
-                get_scale_subwindow(
-                    frame,
-                    pos,
-                    self.model_sz,
-                    sz,
-                    &mut self.patch,
-                    &mut self.resizer,
-                );
-                self.fhog
-                    .compute(&self.patch, 4, SCALE_HOG_CHANNELS, &mut self.hog);
+                let mut cached = None;
+                if mode == Reuse::Detected {
+                    let known = &self.detected_sizes;
+                    while j < known.len() && larger(known[j], sz) {
+                        j += 1;
+                    }
+                    if j < known.len() && known[j] == sz {
+                        cached = Some(j);
+                    }
+                }
+                match cached {
+                    Some(j) => {
+                        let known = &self.detected_hogs[j * rows..(j + 1) * rows];
+                        self.hog.clear();
+                        self.hog.extend_from_slice(known);
+                    }
+                    None => {
+                        get_scale_subwindow(
+                            frame,
+                            pos,
+                            self.model_sz,
+                            sz,
+                            &mut self.patch,
+                            &mut self.resizer,
+                        );
+                        self.fhog
+                            .compute(&self.patch, 4, SCALE_HOG_CHANNELS, &mut self.hog);
+                    }
+                }
+                if mode == Reuse::Remember {
+                    let k = self.detected_sizes.len();
+                    self.detected_hogs[k * rows..(k + 1) * rows].copy_from_slice(&self.hog[..rows]);
+                    self.detected_sizes.push(sz);
+                }
                 last_sz = Some(sz);
             }
             let w = self.window[s];
@@ -172,7 +237,7 @@ impl ScaleFilter {
             // A model smaller than one fHOG cell carries no scale information: keep the scale.
             return ((self.n - 1) / 2, &self.resp);
         }
-        self.sample(frame, pos, scale_factor);
+        self.sample(frame, pos, scale_factor, Reuse::Remember);
         self.detected = Some((pos, scale_factor));
         self.respond()
     }
@@ -211,20 +276,34 @@ impl ScaleFilter {
     /// call and blended with the learning rate afterwards.
     pub fn learn(&mut self, frame: &Frame, pos: [f64; 2], scale_factor: f64) {
         self.detected = None;
+        self.detected_pos = None;
         if self.rows == 0 {
             return;
         }
-        self.sample(frame, pos, scale_factor);
+        self.sample(frame, pos, scale_factor, Reuse::None);
         self.update_model();
     }
 
-    /// [`ScaleFilter::learn`] on the frame of the last [`ScaleFilter::detect`], whose samples
-    /// are reused when `pos` and `scale_factor` are the ones it sampled at (the scale did not
-    /// change): the same crops of the same frame.
+    /// [`ScaleFilter::learn`] on the frame of the last [`ScaleFilter::detect`], which must be
+    /// `frame`: when `pos` and `scale_factor` are the ones it sampled at (the scale did not
+    /// change) its sample is reused whole; at the same centre with a new scale factor, the
+    /// crops of sizes it already cropped reuse their fHOG.
     pub fn learn_on_detected_frame(&mut self, frame: &Frame, pos: [f64; 2], scale_factor: f64) {
-        match self.detected.take() {
-            Some(key) if key == (pos, scale_factor) => self.update_model(),
-            _ => self.learn(frame, pos, scale_factor),
+        let key = self.detected.take();
+        let same_pos = self.detected_pos.take() == Some(pos);
+        if self.rows == 0 {
+            return;
+        }
+        if key == Some((pos, scale_factor)) {
+            self.update_model();
+        } else {
+            let mode = if same_pos {
+                Reuse::Detected
+            } else {
+                Reuse::None
+            };
+            self.sample(frame, pos, scale_factor, mode);
+            self.update_model();
         }
     }
 
@@ -307,7 +386,7 @@ mod tests {
         let frame = Frame::rgb(&data, w, h).unwrap();
         let mut f = ScaleFilter::new(&Params::default(), [9, 10], [21, 23], [19, 20], [h, w]);
         let pos = [45.5, 60.5];
-        f.sample(&frame, pos, 1.07);
+        f.sample(&frame, pos, 1.07, Reuse::None);
         let sizes: Vec<[usize; 2]> = (0..f.n)
             .map(|s| {
                 let k = 1.07 * f.factors[s];
@@ -367,6 +446,27 @@ mod tests {
         b.detect(&fr(1), pos, 1.0);
         a.learn(&fr(1), pos, 1.1);
         b.learn_on_detected_frame(&fr(1), pos, 1.1);
+        assert_eq!(bits(&a), bits(&b));
+        // One step up or down (the usual scale change): most crop sizes are the detection's,
+        // and their reused fHOG gives the same model as sampling afresh.
+        for step in [24, 26] {
+            let sf = 1.1 * a.factors[step];
+            a.detect(&fr(0), pos, 1.1);
+            b.detect(&fr(0), pos, 1.1);
+            let shared = (0..b.n)
+                .filter(|&s| b.detected_sizes.contains(&b.crop_size(sf, s)))
+                .count();
+            assert!(shared >= 45, "{shared} of {} sizes shared", b.n);
+            a.learn(&fr(0), pos, sf);
+            b.learn_on_detected_frame(&fr(0), pos, sf);
+            assert_eq!(bits(&a), bits(&b), "step to scale {step}");
+        }
+        // A new centre samples afresh.
+        a.detect(&fr(1), pos, 1.0);
+        b.detect(&fr(1), pos, 1.0);
+        let moved = [pos[0] + 3.0, pos[1] - 2.0];
+        a.learn(&fr(1), moved, 1.02);
+        b.learn_on_detected_frame(&fr(1), moved, 1.02);
         assert_eq!(bits(&a), bits(&b));
     }
 
