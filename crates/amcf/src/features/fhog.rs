@@ -283,6 +283,211 @@ fn table_index(t: f32) -> usize {
     ((t as i32).clamp(-ACOS_N - ACOS_PAD, ACOS_N + ACOS_PAD - 1) + ACOS_N + ACOS_PAD) as usize
 }
 
+/// Narrowest image (pixels) the AVX2 gradient takes: one group of 8 pixels.
+#[cfg(target_arch = "x86_64")]
+const AVX2_MIN_WIDTH: usize = 8;
+
+/// Starts of the groups of 8 covering `0..n` (`n ≥ 8`): 0, 8, 16, … and a last one ending at
+/// `n`, which may overlap its predecessor.
+#[cfg(target_arch = "x86_64")]
+fn groups_of_8(n: usize) -> impl Iterator<Item = usize> {
+    let last = n - 8;
+    (0..n.div_ceil(8)).map(move |g| (8 * g).min(last))
+}
+
+/// [`Fhog::gradient_bins`] of an RGB image at least [`AVX2_MIN_WIDTH`] wide, eight pixels per
+/// AVX2 group: every lane performs [`pick`]'s and [`gradient_rows`]' float operations on its
+/// pixel in their order (no FMA), so `mag` and `bins` are bit for bit the scalar code's. Each
+/// image row is split into three float32 channel planes once (a ring of three rows in
+/// `planes`), each plane padded with a copy of its first and last pixel, so that the border
+/// columns' one-sided differences `(I[1] − I[0])·1` are the lanes' `(I[x+1] − I[x−1])·rx` with
+/// `rx = 1` there. The bin is gathered from the bin table.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn gradient_bins_rgb_avx2(
+    data: &[u8],
+    [h, w]: [usize; 2],
+    mag: &mut [f32],
+    bins: &mut [u8],
+    planes: &mut Vec<f32>,
+) {
+    use std::arch::x86_64::*;
+    assert!(w >= AVX2_MIN_WIDTH && data.len() == h * w * 3);
+    assert!(mag.len() == h * w && bins.len() == h * w);
+    let half = bin_table().len() / 2;
+    // Gathers read 4 bytes at a byte offset: the table with 3 bytes of padding.
+    let padded = padded_bin_table();
+    // Plane c of ring slot k (image row r sits in slot r % 3) starts at (3k + c)·(w + 2); pixel
+    // x of it at 1 + x.
+    let stride = w + 2;
+    planes.clear();
+    planes.resize(9 * stride, 0.0);
+    let row_len = 3 * w;
+    let row = |r: usize| &data[r * row_len..(r + 1) * row_len];
+    let (half_v, cap, one, n_v) = (
+        _mm256_set1_ps(0.5),
+        _mm256_set1_ps(1e10),
+        _mm256_set1_ps(1.0),
+        _mm256_set1_ps(ACOS_N as f32),
+    );
+    let sign = _mm256_set1_ps(-0.0);
+    let (lo_i, hi_i, off_i, half_i, byte) = (
+        _mm256_set1_epi32(-ACOS_N - ACOS_PAD),
+        _mm256_set1_epi32(ACOS_N + ACOS_PAD - 1),
+        _mm256_set1_epi32(ACOS_N + ACOS_PAD),
+        _mm256_set1_epi32(half as i32),
+        _mm256_set1_epi32(0xff),
+    );
+    let (iota, first, last_px) = (
+        _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7),
+        _mm256_setzero_si256(),
+        _mm256_set1_epi32(w as i32 - 1),
+    );
+    split_rgb_row(row(0), &mut planes[..3 * stride]);
+    if h > 1 {
+        split_rgb_row(row(1), &mut planes[3 * stride..6 * stride]);
+    }
+    for y in 0..h {
+        let (yp, yn) = (y.saturating_sub(1), (y + 1).min(h - 1));
+        if y >= 1 && yn > y {
+            // Row y + 1 replaces row y − 2 in the ring.
+            let k = yn % 3;
+            split_rgb_row(row(yn), &mut planes[3 * k * stride..3 * (k + 1) * stride]);
+        }
+        let ry_v = _mm256_set1_ps(if yn - yp == 2 { 0.5 } else { 1.0 });
+        let (up, mid, down) = (yp % 3, y % 3, yn % 3);
+        let p = planes.as_ptr();
+        let mrow = &mut mag[y * w..(y + 1) * w];
+        let brow = &mut bins[y * w..(y + 1) * w];
+        for x in groups_of_8(w) {
+            // SAFETY: x + 8 ≤ w, so every load reads padded floats x .. x + 10 of a plane of
+            // w + 2; the stores write mag/bins x .. x + 8 of a row of w; the gather reads 4
+            // bytes at offsets below the padded table's length − 3 (indices are clamped).
+            unsafe {
+                // rx is 1 in the border columns' lanes, ½ elsewhere.
+                let col = _mm256_add_epi32(iota, _mm256_set1_epi32(x as i32));
+                let border = _mm256_or_si256(
+                    _mm256_cmpeq_epi32(col, first),
+                    _mm256_cmpeq_epi32(col, last_px),
+                );
+                let rx_v = _mm256_blendv_ps(half_v, one, _mm256_castsi256_ps(border));
+                macro_rules! ld {
+                    ($k:expr, $c:expr, $dx:expr) => {
+                        _mm256_loadu_ps(p.add((3 * $k + $c) * stride + x + $dx))
+                    };
+                }
+                macro_rules! grad {
+                    ($c:expr) => {{
+                        let dx =
+                            _mm256_mul_ps(_mm256_sub_ps(ld!(mid, $c, 2), ld!(mid, $c, 0)), rx_v);
+                        let dy =
+                            _mm256_mul_ps(_mm256_sub_ps(ld!(down, $c, 1), ld!(up, $c, 1)), ry_v);
+                        let s = _mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy));
+                        (dx, dy, s)
+                    }};
+                }
+                // Channel 0 always wins against the initial −1 (its s is at least 0).
+                let (mut gx, mut gy, mut m2) = grad!(0);
+                for c in 1..3 {
+                    let (dx, dy, s) = grad!(c);
+                    let take = _mm256_cmp_ps::<_CMP_GT_OQ>(s, m2);
+                    gx = _mm256_blendv_ps(gx, dx, take);
+                    gy = _mm256_blendv_ps(gy, dy, take);
+                    m2 = _mm256_blendv_ps(m2, s, take);
+                }
+                let flip =
+                    _mm256_and_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(gy, _mm256_setzero_ps()), sign);
+                let (m2, gx) = (_mm256_xor_ps(m2, flip), _mm256_xor_ps(gx, flip));
+                // gradient_rows' second pass.
+                let neg = _mm256_cmp_ps::<_CMP_LT_OQ>(m2, _mm256_setzero_ps());
+                let abs = _mm256_andnot_ps(sign, m2);
+                let inv = _mm256_min_ps(_mm256_div_ps(one, _mm256_sqrt_ps(abs)), cap);
+                let t = _mm256_mul_ps(_mm256_mul_ps(gx, inv), n_v);
+                _mm256_storeu_ps(mrow.as_mut_ptr().add(x), _mm256_div_ps(one, inv));
+                // `t as i32` truncates toward zero; |t| ≤ 10⁴·(1 + ε), never NaN (M² is
+                // finite), so the conversion never saturates.
+                let ti = _mm256_min_epi32(_mm256_max_epi32(_mm256_cvttps_epi32(t), lo_i), hi_i);
+                let idx = _mm256_add_epi32(
+                    _mm256_add_epi32(ti, off_i),
+                    _mm256_and_si256(_mm256_castps_si256(neg), half_i),
+                );
+                let b = _mm256_and_si256(
+                    _mm256_i32gather_epi32::<1>(padded.as_ptr().cast(), idx),
+                    byte,
+                );
+                let w16 =
+                    _mm_packus_epi32(_mm256_castsi256_si128(b), _mm256_extracti128_si256::<1>(b));
+                _mm_storel_epi64(brow.as_mut_ptr().add(x).cast(), _mm_packus_epi16(w16, w16));
+            }
+        }
+    }
+}
+
+/// One interleaved RGB row of `w ≥ 8` pixels into three float32 planes of `w + 2` (`out`,
+/// planar), each with a copy of its first pixel before it and of its last after it.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn split_rgb_row(src: &[u8], out: &mut [f32]) {
+    use std::arch::x86_64::*;
+    let w = src.len() / 3;
+    let stride = w + 2;
+    assert!(w >= 8 && out.len() == 3 * stride);
+    // Byte c of pixel i sits at 3i + c: pixels 0..5 of a group of 8 come from its first 16
+    // bytes, pixels 5..8 from the 16 bytes at offset 8, so no load passes the group's 24 bytes.
+    let mask = |c: usize, second: bool| -> [i8; 16] {
+        std::array::from_fn(|i| match (i < 5, second, i < 8) {
+            (true, false, _) => (3 * i + c) as i8,
+            (false, true, true) => (3 * i + c - 8) as i8,
+            _ => -1,
+        })
+    };
+    let masks: [[__m128i; 2]; 3] = std::array::from_fn(|c| {
+        let (a, b) = (mask(c, false), mask(c, true));
+        // SAFETY: 16-byte loads of 16-byte arrays.
+        unsafe {
+            [
+                _mm_loadu_si128(a.as_ptr().cast()),
+                _mm_loadu_si128(b.as_ptr().cast()),
+            ]
+        }
+    });
+    for i in groups_of_8(w) {
+        // SAFETY: 3i + 24 <= 3w, so both 16-byte loads lie inside `src`; each store writes
+        // floats 1 + i .. 9 + i of one plane of w + 2.
+        unsafe {
+            let a = _mm_loadu_si128(src.as_ptr().add(3 * i).cast());
+            let b = _mm_loadu_si128(src.as_ptr().add(3 * i + 8).cast());
+            for (c, m) in masks.iter().enumerate() {
+                let bytes = _mm_or_si128(_mm_shuffle_epi8(a, m[0]), _mm_shuffle_epi8(b, m[1]));
+                let f = _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(bytes));
+                _mm256_storeu_ps(out.as_mut_ptr().add(c * stride + 1 + i), f);
+            }
+        }
+    }
+    for c in 0..3 {
+        let plane = &mut out[c * stride..(c + 1) * stride];
+        plane[0] = plane[1];
+        plane[w + 1] = plane[w];
+    }
+}
+
+/// [`bin_table`] with 3 bytes of padding, for 4-byte gathers at any entry.
+#[cfg(target_arch = "x86_64")]
+fn padded_bin_table() -> &'static [u8] {
+    static TABLE: OnceLock<Vec<u8>> = OnceLock::new();
+    TABLE.get_or_init(|| {
+        let mut t = bin_table().to_vec();
+        t.extend([0; 3]);
+        t
+    })
+}
+
 /// The contrast-sensitive histogram bin (§5.1) of every acos-table entry, for `gy ≥ 0` (first
 /// half) and `gy < 0` (second half): `⌊O·18/(2π) + 0.5⌋` with 18 wrapping to 0, from the same
 /// float operations on the same `O`, so that the histogram can look the bin up.
@@ -370,6 +575,8 @@ pub struct Fhog {
     bins: Vec<u8>,
     /// One row of horizontal gradients.
     gx_row: Vec<f32>,
+    /// Three image rows split into float32 channel planes (the AVX2 gradient).
+    planes: Vec<f32>,
     /// Row splits of the soft binning, one per used pixel row.
     rows: Vec<Split>,
     /// Contrast-sensitive histogram, planar `[18][hb][wb]`.
@@ -465,6 +672,12 @@ impl Fhog {
         let half = table.len() / 2;
         let bin = |idx: usize, neg: bool| table[idx + if neg { half } else { 0 }];
         let (mag, bins, gx) = (&mut self.mag, &mut self.bins, &mut self.gx_row);
+        #[cfg(target_arch = "x86_64")]
+        if img.channels == 3 && w >= AVX2_MIN_WIDTH && crate::simd::use_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
+            unsafe { gradient_bins_rgb_avx2(&img.data, [h, w], mag, bins, &mut self.planes) };
+            return;
+        }
         match img.channels {
             1 => gradient_rows(&img.data, [h, w, 1], mag, bins, gx, bin),
             3 => gradient_rows(&img.data, [h, w, 3], mag, bins, gx, bin),
@@ -1169,5 +1382,64 @@ mod tests {
         assert_eq!(a, b);
         assert_eq!(&b[..c.len()], &c[..]);
         assert!(a.iter().any(|&v| v > 0.01));
+    }
+
+    /// The AVX2 gradient against the scalar `gradient_rows`, bit for bit, on noise, flat areas,
+    /// saturated edges and every width around the 8-pixel groups (and heights 1 to 3).
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx2_gradient_equals_the_scalar_code() {
+        if !std::is_x86_feature_detected!("avx2") {
+            eprintln!("skipped: this CPU has no AVX2");
+            return;
+        }
+        let table = bin_table();
+        let half = table.len() / 2;
+        let mut seed = 12345u32;
+        let mut next = move || {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (seed >> 24) as u8
+        };
+        let mut planes = Vec::new();
+        for h in [1, 2, 3, 7] {
+            for w in AVX2_MIN_WIDTH..=AVX2_MIN_WIDTH + 21 {
+                for pattern in 0..3 {
+                    let data: Vec<u8> = (0..h * w * 3)
+                        .map(|i| match pattern {
+                            0 => next(),
+                            1 => {
+                                if (i / 3) % w < w / 2 {
+                                    0
+                                } else {
+                                    255
+                                }
+                            }
+                            _ => {
+                                if next() < 40 {
+                                    next()
+                                } else {
+                                    128
+                                }
+                            }
+                        })
+                        .collect();
+                    let (mut m1, mut b1) = (vec![0.0f32; h * w], vec![0u8; h * w]);
+                    let mut gx = Vec::new();
+                    gradient_rows(&data, [h, w, 3], &mut m1, &mut b1, &mut gx, |i, neg| {
+                        table[i + if neg { half } else { 0 }]
+                    });
+                    let (mut m2, mut b2) = (vec![0.0f32; h * w], vec![0u8; h * w]);
+                    // SAFETY: AVX2 is present (checked above).
+                    unsafe { gradient_bins_rgb_avx2(&data, [h, w], &mut m2, &mut b2, &mut planes) };
+                    let bits = |m: &[f32]| m.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(
+                        bits(&m1),
+                        bits(&m2),
+                        "magnitudes, {h}x{w} pattern {pattern}"
+                    );
+                    assert_eq!(b1, b2, "bins, {h}x{w} pattern {pattern}");
+                }
+            }
+        }
     }
 }
