@@ -87,6 +87,114 @@ struct Tap {
     one_tap: bool,
 }
 
+/// The horizontal linear pass of one RGB geometry as byte shuffles: output value `4g + j` of
+/// group `g` is `(S[src_g + a]·w0 + S[src_g + b]·w1) >> 4`, where `(a, b)` are the bytes that
+/// `mask` moves into the 16-bit pair `j` and `(w0, w1)` pair `j` of `weights`. Groups cover the
+/// values `0..4·len()`; the rest of the row (taps too far apart, or a window past the row's
+/// end) takes the scalar code.
+#[derive(Debug, Default)]
+struct HGroups {
+    /// First source byte of each group's 16-byte window.
+    src: Vec<u32>,
+    /// `pshufb` controls: the window's bytes `a`, `b` of each value as zero-extended 16-bit pairs.
+    masks: Vec<[u8; 16]>,
+    /// `(w0, w1)` of each value, as `pmaddwd` takes them.
+    weights: Vec<[i16; 8]>,
+}
+
+impl HGroups {
+    /// Groups for RGB rows of `src_w` pixels and the taps `xtab` (one per output pixel).
+    fn new(xtab: &[Tap], src_w: usize) -> Self {
+        let n = 3 * xtab.len();
+        let row_len = 3 * src_w;
+        let mut g = HGroups::default();
+        for first in (0..n - n % 4).step_by(4) {
+            let taps: [(usize, usize, i32, i32); 4] = std::array::from_fn(|j| {
+                let (t, c) = (&xtab[(first + j) / 3], (first + j) % 3);
+                (3 * t.i0 + c, 3 * t.i1 + c, t.wi[0], t.wi[1])
+            });
+            // The window starts at the group's first byte, or earlier near the row's end.
+            let lo = taps.iter().map(|t| t.0.min(t.1)).min().unwrap_or(0);
+            let hi = taps.iter().map(|t| t.0.max(t.1)).max().unwrap_or(0);
+            let lo = lo.min(row_len.saturating_sub(16));
+            let fits = |w: i32| (0..=i32::from(i16::MAX)).contains(&w);
+            if row_len < 16 || hi - lo >= 16 || !taps.iter().all(|t| fits(t.2) && fits(t.3)) {
+                break;
+            }
+            let mut mask = [0x80u8; 16];
+            let mut weights = [0i16; 8];
+            for (j, &(a, b, w0, w1)) in taps.iter().enumerate() {
+                mask[4 * j] = (a - lo) as u8;
+                mask[4 * j + 2] = (b - lo) as u8;
+                weights[2 * j] = w0 as i16;
+                weights[2 * j + 1] = w1 as i16;
+            }
+            g.src.push(lo as u32);
+            g.masks.push(mask);
+            g.weights.push(weights);
+        }
+        g
+    }
+
+    /// [`hpass_u8`] of RGB row `s` with the taps `xtab` the groups were built from: the groups'
+    /// values, then the scalar code from the pixel they left part-way (rewriting its first
+    /// values with the same numbers) to the end of the row.
+    ///
+    /// # Safety
+    /// As [`HGroups::run`].
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn hpass(&self, s: &[u8], xtab: &[Tap], out: &mut [i16]) {
+        // SAFETY: forwarded from the caller.
+        unsafe { self.run(s, out) };
+        let p = 4 * self.src.len() / 3;
+        hpass_u8::<3>(s, &xtab[p..], &mut out[3 * p..]);
+    }
+
+    /// The groups' values of one source row `s` into `out`, two groups per AVX2 step.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2; `s` must be a row of the geometry the groups were built for
+    /// and `out` hold at least [`HGroups::values`] values.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn run(&self, s: &[u8], out: &mut [i16]) {
+        use std::arch::x86_64::*;
+        let n = self.src.len();
+        assert!(out.len() >= 4 * n);
+        assert!(self.src.iter().all(|&o| o as usize + 16 <= s.len()));
+        let (sp, op) = (s.as_ptr(), out.as_mut_ptr());
+        let mut g = 0;
+        while g + 2 <= n {
+            // SAFETY: every window lies inside `s` (checked above); the store writes values
+            // 4g .. 4g + 8 of `out`.
+            unsafe {
+                let w0 = _mm_loadu_si128(sp.add(self.src[g] as usize).cast());
+                let w1 = _mm_loadu_si128(sp.add(self.src[g + 1] as usize).cast());
+                let win = _mm256_inserti128_si256::<1>(_mm256_castsi128_si256(w0), w1);
+                let m = _mm256_loadu_si256(self.masks.as_ptr().add(g).cast());
+                let k = _mm256_loadu_si256(self.weights.as_ptr().add(g).cast());
+                let v = _mm256_srai_epi32::<4>(_mm256_madd_epi16(_mm256_shuffle_epi8(win, m), k));
+                // Lane 0 holds group g's four sums, lane 1 group g + 1's; packing keeps them
+                // in their lanes, so the low quadwords of the lanes are the eight values.
+                let p = _mm256_permute4x64_epi64::<0b1000>(_mm256_packs_epi32(v, v));
+                _mm_storeu_si128(op.add(4 * g).cast(), _mm256_castsi256_si128(p));
+            }
+            g += 2;
+        }
+        if g < n {
+            // SAFETY: as above, for the last group's four values.
+            unsafe {
+                let w = _mm_loadu_si128(sp.add(self.src[g] as usize).cast());
+                let m = _mm_loadu_si128(self.masks.as_ptr().add(g).cast());
+                let k = _mm_loadu_si128(self.weights.as_ptr().add(g).cast());
+                let v = _mm_srai_epi32::<4>(_mm_madd_epi16(_mm_shuffle_epi8(w, m), k));
+                _mm_storel_epi64(op.add(4 * g).cast(), _mm_packs_epi32(v, v));
+            }
+        }
+    }
+}
+
 /// A run of terms of the fractional INTER_AREA column table: `acc[dst] += src_pixel[p] · alpha`
 /// for `p = src, src + 1, …, src + len − 1`, in that order.
 #[derive(Clone, Copy, Debug)]
@@ -146,6 +254,9 @@ pub struct Resizer {
     area_scale_y: f32,
     /// Linear `uint8` path: horizontally filtered source rows, `S >> 4` (fits 16 bits).
     rows_i: [Vec<i16>; 2],
+    /// Linear RGB path (AVX2): the horizontal pass in groups of four output values, for the
+    /// geometry in `geometry` (`None` until built for it).
+    hgroups: Option<HGroups>,
     /// Linear float path: horizontally filtered source rows.
     rows_f: [Vec<f32>; 2],
     /// Fractional area path: the current source row's column sums (OpenCV's `buf`).
@@ -403,6 +514,7 @@ impl Resizer {
         if self.geometry == Some(g) {
             return self.path;
         }
+        self.hgroups = None;
         let path = if (g.src_h, g.src_w) == (g.dst_h, g.dst_w) {
             Path::Copy
         } else {
@@ -465,6 +577,17 @@ impl Resizer {
     fn linear_u8<S: RowSource>(&mut self, src: &S, dst: &mut ImageBuf<u8>) {
         let cn = src.channels();
         let row_len = dst.width * cn;
+        #[cfg(target_arch = "x86_64")]
+        let groups = if cn == 3 && crate::simd::use_avx2() {
+            let src_w = src.size_hw()[1];
+            Some(
+                &*self
+                    .hgroups
+                    .get_or_insert_with(|| HGroups::new(&self.xtab, src_w)),
+            )
+        } else {
+            None
+        };
         let Resizer {
             xtab,
             ytab,
@@ -478,6 +601,13 @@ impl Resizer {
         }
         let hpass = |y: usize, buf: &mut Vec<u8>, out: &mut [i16]| {
             let s = src.row(y, buf);
+            #[cfg(target_arch = "x86_64")]
+            if let Some(g) = groups {
+                // SAFETY: the CPU supports AVX2 (checked when `groups` was taken); the groups
+                // are this geometry's and `out` holds a whole output row.
+                unsafe { g.hpass(s, xtab, out) };
+                return;
+            }
             match cn {
                 1 => hpass_u8::<1>(s, xtab, out),
                 3 => hpass_u8_rgb(s, xtab, out),
@@ -1467,6 +1597,52 @@ mod tests {
             hpass_u8::<3>(&s, &xtab, &mut a);
             hpass_u8_rgb(&s, &xtab, &mut b);
             assert_eq!(a, b, "{src_w} -> {dst_w}");
+        }
+    }
+
+    /// The AVX2 byte-shuffle groups of the RGB linear pass against the scalar pass, on the
+    /// tracker's up- and down-scaling geometries and widths around the group size.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn grouped_rgb_hpass_equals_the_scalar_one() {
+        if !std::is_x86_feature_detected!("avx2") {
+            eprintln!("skipped: this CPU has no AVX2");
+            return;
+        }
+        let mut cases = vec![
+            (429usize, 555usize),
+            (282, 365),
+            (54, 438),
+            (18, 146),
+            (94, 122),
+        ];
+        cases.extend([
+            (13, 5),
+            (37, 148),
+            (1, 4),
+            (2, 9),
+            (5, 6),
+            (150, 149),
+            (200, 41),
+        ]);
+        cases.extend((4..=12).map(|w| (w, 2 * w + 1)));
+        for (src_w, dst_w) in cases {
+            let s: Vec<u8> = (0..3 * src_w).map(|i| (i * 89 % 256) as u8).collect();
+            let mut xtab = Vec::new();
+            let inv = dst_w as f64 / src_w as f64;
+            build_taps(&mut xtab, src_w, dst_w, 1.0 / inv, inv, false, true);
+            let g = HGroups::new(&xtab, src_w);
+            let (mut a, mut b) = (vec![0i16; 3 * dst_w], vec![-1i16; 3 * dst_w]);
+            hpass_u8::<3>(&s, &xtab, &mut a);
+            // SAFETY: AVX2 is present (checked above); the groups are this geometry's.
+            unsafe { g.hpass(&s, &xtab, &mut b) };
+            assert_eq!(a, b, "{src_w} -> {dst_w}");
+            if dst_w >= src_w && src_w >= 8 {
+                assert!(
+                    4 * g.src.len() + 24 >= 3 * dst_w,
+                    "{src_w} -> {dst_w}: few groups"
+                );
+            }
         }
     }
 
