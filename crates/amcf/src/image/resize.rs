@@ -87,6 +87,126 @@ struct Tap {
     one_tap: bool,
 }
 
+/// The fractional INTER_AREA column table of one RGB geometry laid out for AVX2 gathers: output
+/// columns in groups of eight (one per lane), each column's terms `(pixel, alpha)` in table
+/// order, padded to the longest column with terms of weight 0 (adding `+0` to a sum of
+/// non-negative terms changes no bit). Term `t` of group `g` is entry `g·taps + t`.
+#[derive(Debug, Default)]
+struct AreaGather {
+    groups: usize,
+    taps: usize,
+    /// Byte offsets of the terms' pixels in a source row (one before for the row's last pixel,
+    /// whose 4-byte load would pass the row's end).
+    offsets: Vec<[i32; 8]>,
+    /// Right shifts (0 or 8 bits) that bring a loaded pixel's red byte to the bottom.
+    shifts: Vec<[i32; 8]>,
+    alphas: Vec<[f32; 8]>,
+    /// Bytes a source row must hold: the largest offset + 4.
+    row_needs: usize,
+}
+
+impl AreaGather {
+    fn new(runs: &[AreaRun], starts: &[usize], src_w: usize) -> Self {
+        let dst_w = starts.len().saturating_sub(1);
+        let terms = |dx: usize| {
+            runs[starts[dx]..starts[dx + 1]]
+                .iter()
+                .flat_map(|r| (r.src..r.src + r.len).map(move |p| (p, r.alpha)))
+        };
+        let taps = (0..dst_w).map(|dx| terms(dx).count()).max().unwrap_or(0);
+        let groups = dst_w.div_ceil(8);
+        let mut g = AreaGather {
+            groups,
+            taps,
+            offsets: vec![[0; 8]; groups * taps],
+            shifts: vec![[0; 8]; groups * taps],
+            alphas: vec![[0.0; 8]; groups * taps],
+            row_needs: 0,
+        };
+        let row_len = 3 * src_w;
+        for dx in 0..dst_w {
+            let (grp, lane) = (dx / 8, dx % 8);
+            let mut last = 0;
+            let mut t = 0;
+            for (p, alpha) in terms(dx) {
+                g.set(grp * taps + t, lane, p, alpha, row_len);
+                last = p;
+                t += 1;
+            }
+            for t in t..taps {
+                g.set(grp * taps + t, lane, last, 0.0, row_len);
+            }
+        }
+        g.row_needs = g
+            .offsets
+            .iter()
+            .flatten()
+            .map(|&o| o as usize + 4)
+            .max()
+            .unwrap_or(0);
+        g
+    }
+
+    fn set(&mut self, i: usize, lane: usize, pixel: usize, alpha: f32, row_len: usize) {
+        let off = 3 * pixel;
+        let (off, shift) = if off + 4 > row_len {
+            (off - 1, 8)
+        } else {
+            (off, 0)
+        };
+        self.offsets[i][lane] = off as i32;
+        self.shifts[i][lane] = shift;
+        self.alphas[i][lane] = alpha;
+    }
+
+    /// Columns including the padding of the last group.
+    fn padded_width(&self) -> usize {
+        8 * self.groups
+    }
+
+    /// The column sums of one RGB source row into `acc`, planar: channel `c` of column `dx` at
+    /// `c·padded_width + dx`.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2; `row` must be a row of the geometry's width (every offset + 4
+    /// lies inside it) and `acc` hold `3·padded_width` values.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn sums(&self, row: &[u8], acc: &mut [f32]) {
+        use std::arch::x86_64::*;
+        let wp = self.padded_width();
+        assert!(acc.len() == 3 * wp);
+        assert!(self.row_needs <= row.len());
+        let byte = _mm256_set1_epi32(0xff);
+        let base = row.as_ptr().cast::<i32>();
+        for g in 0..self.groups {
+            let mut sum = [_mm256_setzero_ps(); 3];
+            for t in g * self.taps..(g + 1) * self.taps {
+                // SAFETY: every offset + 4 lies inside `row` (checked above: `row_needs` bounds
+                // them all), and the tables hold `groups·taps` entries.
+                unsafe {
+                    let off = _mm256_loadu_si256(self.offsets.as_ptr().add(t).cast());
+                    let sh = _mm256_loadu_si256(self.shifts.as_ptr().add(t).cast());
+                    let alpha = _mm256_loadu_ps(self.alphas.as_ptr().add(t).cast());
+                    let px = _mm256_srlv_epi32(_mm256_i32gather_epi32::<1>(base, off), sh);
+                    let ch = [
+                        _mm256_and_si256(px, byte),
+                        _mm256_and_si256(_mm256_srli_epi32::<8>(px), byte),
+                        _mm256_and_si256(_mm256_srli_epi32::<16>(px), byte),
+                    ];
+                    for (v, c) in sum.iter_mut().zip(ch) {
+                        *v = _mm256_add_ps(*v, _mm256_mul_ps(_mm256_cvtepi32_ps(c), alpha));
+                    }
+                }
+            }
+            for (c, v) in sum.iter().enumerate() {
+                // SAFETY: values c·wp + 8g .. + 8 lie inside `acc` (3·wp values).
+                unsafe { _mm256_storeu_ps(acc.as_mut_ptr().add(c * wp + 8 * g), *v) };
+            }
+        }
+    }
+}
+
 /// The horizontal linear pass of one RGB geometry as byte shuffles: output value `4g + j` of
 /// group `g` is `(S[src_g + a]·w0 + S[src_g + b]·w1) >> 4`, where `(a, b)` are the bytes that
 /// `mask` moves into the 16-bit pair `j` and `(w0, w1)` pair `j` of `weights`. Groups cover the
@@ -257,6 +377,11 @@ pub struct Resizer {
     /// Linear RGB path (AVX2): the horizontal pass in groups of four output values, for the
     /// geometry in `geometry` (`None` until built for it).
     hgroups: Option<HGroups>,
+    /// Fractional area RGB path (AVX2): the column table as gathers, for the geometry in
+    /// `geometry` (`None` until built for it).
+    area_gather: Option<AreaGather>,
+    /// Fractional area RGB path (AVX2): an output row in planar `uint8`, before interleaving.
+    planar_u8: Vec<u8>,
     /// Linear float path: horizontally filtered source rows.
     rows_f: [Vec<f32>; 2],
     /// Fractional area path: the current source row's column sums (OpenCV's `buf`).
@@ -284,6 +409,9 @@ pub struct Resizer {
 const BLOCK: usize = 4;
 /// Source rows per block of the AVX2 RGB fractional-area kernel.
 const BLOCK8: usize = 8;
+/// Shrink factors (source over output width) from which the AVX2 RGB fractional-area resize
+/// takes blocks of source rows instead of gathers (measured with the `subwindow` benchmarks).
+const GATHER_MAX_SHRINK: usize = 6;
 
 /// `cvRound` of a float32 (SSE2 `cvtss2si`: half to even), saturated to `uint8`.
 ///
@@ -515,6 +643,7 @@ impl Resizer {
             return self.path;
         }
         self.hgroups = None;
+        self.area_gather = None;
         let path = if (g.src_h, g.src_w) == (g.dst_h, g.dst_w) {
             Path::Copy
         } else {
@@ -714,8 +843,16 @@ impl Resizer {
     fn area_frac_rgb<S: RowSource>(&mut self, src: &S, dst: &mut ImageBuf<u8>) {
         #[cfg(target_arch = "x86_64")]
         if crate::simd::use_avx2() {
+            // Gathers pay off where the columns have few terms each (the partial terms at
+            // their edges are then a large share); strong shrinks take the row blocks.
             // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
-            return unsafe { self.area_frac_rgb_avx2(src, dst) };
+            return unsafe {
+                if src.size_hw()[1] < GATHER_MAX_SHRINK * dst.width {
+                    self.area_frac_rgb_avx2(src, dst)
+                } else {
+                    self.area_frac_rgb_rows8_avx2(src, dst)
+                }
+            };
         }
         let [src_h, src_w] = src.size_hw();
         let row_len = dst.width * 3;
@@ -806,7 +943,7 @@ impl Resizer {
     /// The CPU must support AVX2.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn area_frac_rgb_avx2<S: RowSource>(&mut self, src: &S, dst: &mut ImageBuf<u8>) {
+    unsafe fn area_frac_rgb_rows8_avx2<S: RowSource>(&mut self, src: &S, dst: &mut ImageBuf<u8>) {
         use std::arch::x86_64::*;
         const B: usize = BLOCK8;
         let [src_h, src_w] = src.size_hw();
@@ -899,6 +1036,71 @@ impl Resizer {
                     dy = fold_area_row(sy + k, src_h, acc, carry, dy, *area_scale_y, dst);
                 }
             }
+        }
+    }
+
+    /// [`Resizer::area_frac_rgb`] one source row at a time, eight output columns per AVX2 lane
+    /// group ([`AreaGather`]): each lane adds its column's terms `pixel·alpha` in the table's
+    /// order, as the one-row code does (no FMA); the column sums are kept planar and
+    /// interleaved when an output row is written. Rows whose key repeats (a replicated border)
+    /// keep the sums of the last row.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn area_frac_rgb_avx2<S: RowSource>(&mut self, src: &S, dst: &mut ImageBuf<u8>) {
+        let [src_h, src_w] = src.size_hw();
+        let dst_w = dst.width;
+        let Resizer {
+            area_x,
+            area_starts,
+            area_scale_y,
+            acc,
+            carry,
+            row_buf,
+            area_gather,
+            planar_u8,
+            ..
+        } = self;
+        let gather = area_gather.get_or_insert_with(|| AreaGather::new(area_x, area_starts, src_w));
+        let wp = gather.padded_width();
+        acc.clear();
+        acc.resize(3 * wp, 0.0);
+        carry.clear();
+        carry.resize(3 * wp, 0.0);
+        planar_u8.clear();
+        planar_u8.resize(3 * wp, 0);
+        let row_len = 3 * dst_w;
+        let scale_y = *area_scale_y;
+        let mut dy = 0usize;
+        let mut held = None;
+        for sy in 0..src_h {
+            let key = src.row_key(sy);
+            if held != Some(key) {
+                // SAFETY: the CPU supports AVX2 (this function's contract); the row is one
+                // of the geometry's `src_w` pixels and `acc` holds 3·wp values.
+                unsafe { gather.sums(src.row(sy, row_buf), acc) };
+                held = Some(key);
+            }
+            let boundary = (dy + 1) as f32 * scale_y;
+            if boundary > (sy + 1) as f32 && sy + 1 != src_h {
+                for (&a, k) in acc.iter().zip(carry.iter_mut()) {
+                    *k += a;
+                }
+                continue;
+            }
+            // fold_area_row's output step on the planar sums, then interleaved.
+            let beta = ((sy + 1) as f32 - boundary).max(0.0);
+            if let Some(out) = dst.data.get_mut(dy * row_len..(dy + 1) * row_len) {
+                emit_area_row(acc, carry, beta, planar_u8);
+                let (r, rest) = planar_u8.split_at(wp);
+                let (g, b) = rest.split_at(wp);
+                for (((o, &r), &g), &b) in out.chunks_exact_mut(3).zip(r).zip(g).zip(b) {
+                    o.copy_from_slice(&[r, g, b]);
+                }
+            }
+            dy += 1;
         }
     }
 
@@ -1013,43 +1215,52 @@ fn fold_area_row<T: Sample>(
         return dy;
     }
     let beta = ((sy + 1) as f32 - boundary).max(0.0);
-    let beta1 = 1.0 - beta;
     let row_len = acc.len();
     if let Some(out) = dst.data.get_mut(dy * row_len..(dy + 1) * row_len) {
-        let carry = &mut carry[..row_len];
-        // Sixteen values at a time through a small buffer, so that the conversion can run in
-        // SIMD lanes; the float operations per value are unchanged.
-        let whole = row_len - row_len % 16;
-        let mut v = [0.0f32; 16];
-        if f64::from(beta.abs()) < 1e-3 {
-            for i in (0..whole).step_by(16) {
-                let (a, k) = (&acc[i..i + 16], &mut carry[i..i + 16]);
-                for j in 0..16 {
-                    v[j] = k[j] + a[j];
-                    k[j] = 0.0;
-                }
-                T::from_f32_16(&v, &mut out[i..i + 16]);
-            }
-            for i in whole..row_len {
-                out[i] = T::from_f32(carry[i] + acc[i]);
-                carry[i] = 0.0;
-            }
-        } else {
-            for i in (0..whole).step_by(16) {
-                let (a, k) = (&acc[i..i + 16], &mut carry[i..i + 16]);
-                for j in 0..16 {
-                    v[j] = k[j] + a[j] * beta1;
-                    k[j] = a[j] * beta;
-                }
-                T::from_f32_16(&v, &mut out[i..i + 16]);
-            }
-            for i in whole..row_len {
-                out[i] = T::from_f32(carry[i] + acc[i] * beta1);
-                carry[i] = acc[i] * beta;
-            }
-        }
+        emit_area_row(acc, carry, beta, out);
     }
     dy + 1
+}
+
+/// The output row `out` of [`fold_area_row`] at a boundary with weight `beta`: `carry + acc·(1 −
+/// beta)` (or `carry + acc` when `beta` is negligible), and the new `carry = acc·beta`.
+#[inline(always)]
+fn emit_area_row<T: Sample>(acc: &[f32], carry: &mut [f32], beta: f32, out: &mut [T]) {
+    let row_len = acc.len();
+    let beta1 = 1.0 - beta;
+    let carry = &mut carry[..row_len];
+    let out = &mut out[..row_len];
+    // Sixteen values at a time through a small buffer, so that the conversion can run in
+    // SIMD lanes; the float operations per value are unchanged.
+    let whole = row_len - row_len % 16;
+    let mut v = [0.0f32; 16];
+    if f64::from(beta.abs()) < 1e-3 {
+        for i in (0..whole).step_by(16) {
+            let (a, k) = (&acc[i..i + 16], &mut carry[i..i + 16]);
+            for j in 0..16 {
+                v[j] = k[j] + a[j];
+                k[j] = 0.0;
+            }
+            T::from_f32_16(&v, &mut out[i..i + 16]);
+        }
+        for i in whole..row_len {
+            out[i] = T::from_f32(carry[i] + acc[i]);
+            carry[i] = 0.0;
+        }
+    } else {
+        for i in (0..whole).step_by(16) {
+            let (a, k) = (&acc[i..i + 16], &mut carry[i..i + 16]);
+            for j in 0..16 {
+                v[j] = k[j] + a[j] * beta1;
+                k[j] = a[j] * beta;
+            }
+            T::from_f32_16(&v, &mut out[i..i + 16]);
+        }
+        for i in whole..row_len {
+            out[i] = T::from_f32(carry[i] + acc[i] * beta1);
+            carry[i] = acc[i] * beta;
+        }
+    }
 }
 
 /// One source row of the fractional INTER_AREA pass, `CN` channels: OpenCV's `buf`, i.e. per
@@ -1555,6 +1766,11 @@ mod tests {
             (40, 36), // area, fractional near 1
             (41, 37), // copy
             (8, 7),   // area, fractional
+            (13, 8),  // area, fractional: one whole group of eight columns (AVX2 gathers)
+            (13, 9),  // … and a second group with one column
+            (13, 16), // … two whole groups
+            (6, 3),   // area, fractional, a strong shrink (AVX2 row blocks)
+            (30, 5),  // … in x only
             (90, 50), // linear up
             (20, 60), // linear, down in y
         ];
