@@ -290,8 +290,12 @@ pub fn box_mean(
         return;
     }
     let iw = w + 1;
-    integral.clear();
+    // The first row and column are the zeros of the integral image; the rest is written below.
     integral.resize((h + 1) * iw, 0.0);
+    integral[..iw].fill(0.0);
+    for r in 1..=h {
+        integral[r * iw] = 0.0;
+    }
     for r in 0..h {
         let mut run = 0f64;
         for c in 0..w {

@@ -303,8 +303,11 @@ struct State {
     colour: ColourModel,
     colour_scratch: ColourScratch,
     scale: ScaleFilter,
-    /// The colour search and context patches.
+    /// The colour search patch.
     patch: ImageBuf<u8>,
+    /// The context patch (its own buffer: sharing one with the smaller colour patch would
+    /// refill the difference with zeros every frame).
+    ctx_patch: ImageBuf<u8>,
     /// The search patch (detection and training sample, §4.2 steps 2 and 12).
     search: ImageBuf<u8>,
     /// `(pos, bg_area)` of the search patch whose spectrum `x_spec` holds: when training finds
@@ -404,6 +407,7 @@ impl State {
             colour_scratch: ColourScratch::default(),
             scale: ScaleFilter::new(p, target_sz, scale_model_sz, areas.bg_area, image_hw),
             patch: ImageBuf::default(),
+            ctx_patch: ImageBuf::default(),
             search: ImageBuf::default(),
             search_key: None,
             feat: vec![0.0; CHANNELS * cf[0] * cf[1]],
@@ -436,12 +440,12 @@ impl State {
         )
     }
 
-    /// Features of the context patch (`self.patch`, into `b_spec`) or of the search patch
+    /// Features of the context patch (`self.ctx_patch`, into `b_spec`) or of the search patch
     /// (`self.search`, into `x_spec`), multiplied by `window` and transformed (§5, §6).
     fn spectrum_of_patch(&mut self, window: &[f32], out_is_context: bool) {
         let plane = self.cf[0] * self.cf[1];
         let (patch, out) = if out_is_context {
-            (&self.patch, &mut self.b_spec)
+            (&self.ctx_patch, &mut self.b_spec)
         } else {
             (&self.search, &mut self.x_spec)
         };
@@ -605,7 +609,7 @@ impl State {
                 self.pos,
                 self.sizes.norm_ct_area,
                 self.sizes.ct_area,
-                &mut self.patch,
+                &mut self.ctx_patch,
                 &mut self.resizers.context,
             );
             let window = std::mem::take(&mut self.ctx_window);

@@ -323,7 +323,7 @@ unsafe fn gradient_bins_rgb_avx2(
     // Plane c of ring slot k (image row r sits in slot r % 3) starts at (3k + c)·(w + 2); pixel
     // x of it at 1 + x.
     let stride = w + 2;
-    planes.clear();
+    // Every value is written before it is read (no clearing needed).
     planes.resize(9 * stride, 0.0);
     let row_len = 3 * w;
     let row = |r: usize| &data[r * row_len..(r + 1) * row_len];
@@ -664,9 +664,9 @@ impl Fhog {
     #[inline(always)]
     fn gradient_bins(&mut self, img: &ImageBuf<u8>) {
         let (h, w) = (img.height, img.width);
-        self.mag.clear();
+        // Both are written in full below; resizing without clearing them first avoids filling
+        // them every call.
         self.mag.resize(h * w, 0.0);
-        self.bins.clear();
         self.bins.resize(h * w, 0);
         let table = bin_table();
         let half = table.len() / 2;
