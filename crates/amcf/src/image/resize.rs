@@ -106,7 +106,9 @@ struct AreaGather {
 }
 
 impl AreaGather {
-    fn new(runs: &[AreaRun], starts: &[usize], src_w: usize) -> Self {
+    /// Rebuilds the tables for RGB rows of `src_w` pixels from the column table, reusing the
+    /// buffers.
+    fn rebuild(&mut self, runs: &[AreaRun], starts: &[usize], src_w: usize) {
         let dst_w = starts.len().saturating_sub(1);
         let terms = |dx: usize| {
             runs[starts[dx]..starts[dx + 1]]
@@ -115,14 +117,14 @@ impl AreaGather {
         };
         let taps = (0..dst_w).map(|dx| terms(dx).count()).max().unwrap_or(0);
         let groups = dst_w.div_ceil(8);
-        let mut g = AreaGather {
-            groups,
-            taps,
-            offsets: vec![[0; 8]; groups * taps],
-            shifts: vec![[0; 8]; groups * taps],
-            alphas: vec![[0.0; 8]; groups * taps],
-            row_needs: 0,
-        };
+        let g = self;
+        (g.groups, g.taps) = (groups, taps);
+        for v in [&mut g.offsets, &mut g.shifts] {
+            v.clear();
+            v.resize(groups * taps, [0; 8]);
+        }
+        g.alphas.clear();
+        g.alphas.resize(groups * taps, [0.0; 8]);
         let row_len = 3 * src_w;
         for dx in 0..dst_w {
             let (grp, lane) = (dx / 8, dx % 8);
@@ -144,7 +146,6 @@ impl AreaGather {
             .map(|&o| o as usize + 4)
             .max()
             .unwrap_or(0);
-        g
     }
 
     fn set(&mut self, i: usize, lane: usize, pixel: usize, alpha: f32, row_len: usize) {
@@ -223,11 +224,15 @@ struct HGroups {
 }
 
 impl HGroups {
-    /// Groups for RGB rows of `src_w` pixels and the taps `xtab` (one per output pixel).
-    fn new(xtab: &[Tap], src_w: usize) -> Self {
+    /// Rebuilds the groups for RGB rows of `src_w` pixels and the taps `xtab` (one per output
+    /// pixel), reusing the buffers.
+    fn rebuild(&mut self, xtab: &[Tap], src_w: usize) {
         let n = 3 * xtab.len();
         let row_len = 3 * src_w;
-        let mut g = HGroups::default();
+        let g = self;
+        g.src.clear();
+        g.masks.clear();
+        g.weights.clear();
         for first in (0..n - n % 4).step_by(4) {
             let taps: [(usize, usize, i32, i32); 4] = std::array::from_fn(|j| {
                 let (t, c) = (&xtab[(first + j) / 3], (first + j) % 3);
@@ -253,7 +258,6 @@ impl HGroups {
             g.masks.push(mask);
             g.weights.push(weights);
         }
-        g
     }
 
     /// [`hpass_u8`] of RGB row `s` with the taps `xtab` the groups were built from: the groups'
@@ -375,11 +379,13 @@ pub struct Resizer {
     /// Linear `uint8` path: horizontally filtered source rows, `S >> 4` (fits 16 bits).
     rows_i: [Vec<i16>; 2],
     /// Linear RGB path (AVX2): the horizontal pass in groups of four output values, for the
-    /// geometry in `geometry` (`None` until built for it).
-    hgroups: Option<HGroups>,
+    /// geometry in `geometry` when `hgroups_built`.
+    hgroups: HGroups,
+    hgroups_built: bool,
     /// Fractional area RGB path (AVX2): the column table as gathers, for the geometry in
-    /// `geometry` (`None` until built for it).
-    area_gather: Option<AreaGather>,
+    /// `geometry` when `area_gather_built`.
+    area_gather: AreaGather,
+    area_gather_built: bool,
     /// Fractional area RGB path (AVX2): an output row in planar `uint8`, before interleaving.
     planar_u8: Vec<u8>,
     /// Linear float path: horizontally filtered source rows.
@@ -642,8 +648,8 @@ impl Resizer {
         if self.geometry == Some(g) {
             return self.path;
         }
-        self.hgroups = None;
-        self.area_gather = None;
+        self.hgroups_built = false;
+        self.area_gather_built = false;
         let path = if (g.src_h, g.src_w) == (g.dst_h, g.dst_w) {
             Path::Copy
         } else {
@@ -708,12 +714,11 @@ impl Resizer {
         let row_len = dst.width * cn;
         #[cfg(target_arch = "x86_64")]
         let groups = if cn == 3 && crate::simd::use_avx2() {
-            let src_w = src.size_hw()[1];
-            Some(
-                &*self
-                    .hgroups
-                    .get_or_insert_with(|| HGroups::new(&self.xtab, src_w)),
-            )
+            if !self.hgroups_built {
+                self.hgroups.rebuild(&self.xtab, src.size_hw()[1]);
+                self.hgroups_built = true;
+            }
+            Some(&self.hgroups)
         } else {
             None
         };
@@ -1060,10 +1065,15 @@ impl Resizer {
             carry,
             row_buf,
             area_gather,
+            area_gather_built,
             planar_u8,
             ..
         } = self;
-        let gather = area_gather.get_or_insert_with(|| AreaGather::new(area_x, area_starts, src_w));
+        if !*area_gather_built {
+            area_gather.rebuild(area_x, area_starts, src_w);
+            *area_gather_built = true;
+        }
+        let gather = &*area_gather;
         let wp = gather.padded_width();
         acc.clear();
         acc.resize(3 * wp, 0.0);
@@ -1847,7 +1857,8 @@ mod tests {
             let mut xtab = Vec::new();
             let inv = dst_w as f64 / src_w as f64;
             build_taps(&mut xtab, src_w, dst_w, 1.0 / inv, inv, false, true);
-            let g = HGroups::new(&xtab, src_w);
+            let mut g = HGroups::default();
+            g.rebuild(&xtab, src_w);
             let (mut a, mut b) = (vec![0i16; 3 * dst_w], vec![-1i16; 3 * dst_w]);
             hpass_u8::<3>(&s, &xtab, &mut a);
             // SAFETY: AVX2 is present (checked above); the groups are this geometry's.
