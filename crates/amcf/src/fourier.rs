@@ -16,6 +16,139 @@ use crate::simd::F32x4;
 /// Single-precision complex number.
 pub type C32 = rustfft::num_complex::Complex<f32>;
 
+/// Lanes of [`RealDft::forward_columns`]: rows transformed together.
+const DFT_LANES: usize = 8;
+
+/// The unnormalised DFT of many real signals of one short length `n` at once, evaluated
+/// directly: `X[k] = x[0] + Σ_{s=1}^{⌊(n−1)/2⌋} (x[s] + x[n−s])·cos(2πsk/n)
+/// − i·Σ (x[s] − x[n−s])·sin(2πsk/n)` (plus `x[n/2]·(−1)^k` for even `n`), `k = 0..=n/2`, with
+/// the terms added in order of `s` (no fused multiply-add), eight signals per group of SIMD
+/// lanes. The scale filter transforms hundreds of 51-point rows a frame; one FFT per row
+/// spends most of its time outside the arithmetic, this spends it in lanes. The values are
+/// those of a mathematically equal sum, not bit for bit realfft's (about 1e-7 relative).
+#[derive(Debug, Clone)]
+pub struct RealDft {
+    n: usize,
+    /// `cos(2πsk/n)` for `k = 0..=n/2` (outer) and `s = 1..=⌊(n−1)/2⌋` (inner).
+    cos: Vec<f32>,
+    /// `sin(2πsk/n)`, same layout.
+    sin: Vec<f32>,
+    /// Per group: `x[s] + x[n−s]` and `x[s] − x[n−s]` for `s = 1..=⌊(n−1)/2⌋`.
+    sums: Vec<[f32; DFT_LANES]>,
+    diffs: Vec<[f32; DFT_LANES]>,
+}
+
+impl RealDft {
+    /// The tables of length `n` (angles in f64, rounded to f32).
+    pub fn new(n: usize) -> Self {
+        let half = n.saturating_sub(1) / 2;
+        let mut cos = Vec::with_capacity((n / 2 + 1) * half);
+        let mut sin = Vec::with_capacity((n / 2 + 1) * half);
+        for k in 0..=n / 2 {
+            for s in 1..=half {
+                let m = (s * k) % n;
+                let a = 2.0 * std::f64::consts::PI * m as f64 / n as f64;
+                // Angles 0 and π have exact values (f64's sin(π) is 1.2e-16).
+                let (c, sn) = match 2 * m {
+                    0 => (1.0, 0.0),
+                    t if t == n => (-1.0, 0.0),
+                    _ => (a.cos() as f32, a.sin() as f32),
+                };
+                cos.push(c);
+                sin.push(sn);
+            }
+        }
+        RealDft {
+            n,
+            cos,
+            sin,
+            sums: vec![[0.0; DFT_LANES]; half],
+            diffs: vec![[0.0; DFT_LANES]; half],
+        }
+    }
+
+    /// Number of half-spectrum bins, `n/2 + 1`.
+    pub fn spectrum_len(&self) -> usize {
+        self.n / 2 + 1
+    }
+
+    /// Transforms `rows` signals stored column-wise: sample `s` of signal `r` at
+    /// `x[s·stride + r]`; bin `k` of signal `r` goes to `out[k·stride + r]`. `stride ≥ rows`
+    /// (a multiple of 8 lets every group be whole).
+    pub fn forward_columns(&mut self, x: &[f32], rows: usize, stride: usize, out: &mut [C32]) {
+        assert!(stride >= rows && x.len() >= self.n * stride);
+        assert!(out.len() >= self.spectrum_len() * stride);
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::use_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
+            return unsafe { self.forward_columns_avx2(x, rows, stride, out) };
+        }
+        self.forward_columns_body(x, rows, stride, out);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn forward_columns_avx2(
+        &mut self,
+        x: &[f32],
+        rows: usize,
+        stride: usize,
+        out: &mut [C32],
+    ) {
+        self.forward_columns_body(x, rows, stride, out);
+    }
+
+    #[inline(always)]
+    fn forward_columns_body(&mut self, x: &[f32], rows: usize, stride: usize, out: &mut [C32]) {
+        const L: usize = DFT_LANES;
+        let n = self.n;
+        let half = n.saturating_sub(1) / 2;
+        let (sums, diffs) = (&mut self.sums, &mut self.diffs);
+        let lane = |s: usize, r0: usize| -> [f32; L] {
+            std::array::from_fn(|l| {
+                if r0 + l < rows {
+                    x[s * stride + r0 + l]
+                } else {
+                    0.0
+                }
+            })
+        };
+        for r0 in (0..rows).step_by(L) {
+            let x0 = lane(0, r0);
+            let mid = if n % 2 == 0 && n > 0 {
+                Some(lane(n / 2, r0))
+            } else {
+                None
+            };
+            for s in 1..=half {
+                let (a, b) = (lane(s, r0), lane(n - s, r0));
+                sums[s - 1] = std::array::from_fn(|l| a[l] + b[l]);
+                diffs[s - 1] = std::array::from_fn(|l| a[l] - b[l]);
+            }
+            for k in 0..=n / 2 {
+                let (c, sn) = (&self.cos[k * half..][..half], &self.sin[k * half..][..half]);
+                let mut re = x0;
+                let mut im = [0.0f32; L];
+                for s in 0..half {
+                    for l in 0..L {
+                        re[l] += sums[s][l] * c[s];
+                        im[l] -= diffs[s][l] * sn[s];
+                    }
+                }
+                if let Some(m) = mid {
+                    let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+                    for l in 0..L {
+                        re[l] += m[l] * sign;
+                    }
+                }
+                for l in 0..L.min(rows - r0) {
+                    out[k * stride + r0 + l] = C32::new(re[l], im[l]);
+                }
+            }
+        }
+    }
+}
+
 /// Plans and scratch for the 2-D real FFT of one plane size.
 pub struct Fft2 {
     h: usize,
@@ -488,6 +621,57 @@ mod tests {
                 assert_eq!(a.im.to_bits(), b.im.to_bits(), "{h}x{w} (batched: {used})");
             }
             eprintln!("{h}x{w}: batched prime rows {used}");
+        }
+    }
+
+    #[test]
+    fn real_dft_of_columns_matches_the_definition() {
+        // Worked by hand: x = (1, 2, 3, 4) gives X = (10, −2 + 2i, −2).
+        let mut d = RealDft::new(4);
+        let x = [1.0f32, 2.0, 3.0, 4.0];
+        let mut out = vec![C32::default(); 3];
+        d.forward_columns(&x, 1, 1, &mut out);
+        assert_eq!(
+            out,
+            vec![
+                C32::new(10.0, 0.0),
+                C32::new(-2.0, 2.0),
+                C32::new(-2.0, 0.0)
+            ]
+        );
+        // The scale filter's 51 points (odd) and an even length, 21 signals stored column-wise
+        // in a stride of 24 (two whole groups of 8 lanes and a partial one), against the f64 sum.
+        for n in [51usize, 50, 1, 2] {
+            let (rows, stride) = (21, 24);
+            let x: Vec<f32> = (0..n * stride)
+                .map(|i| ((i * 37 % 101) as f32 - 50.0) / 7.0)
+                .collect();
+            let mut d = RealDft::new(n);
+            let mut out = vec![C32::new(f32::NAN, f32::NAN); (n / 2 + 1) * stride];
+            d.forward_columns(&x, rows, stride, &mut out);
+            for r in 0..rows {
+                for k in 0..=n / 2 {
+                    let (mut re, mut im) = (0f64, 0f64);
+                    for s in 0..n {
+                        let a = -2.0 * std::f64::consts::PI * (s * k) as f64 / n as f64;
+                        let v = f64::from(x[s * stride + r]);
+                        re += v * a.cos();
+                        im += v * a.sin();
+                    }
+                    let got = out[k * stride + r];
+                    let tol = 1e-4 * (1.0 + (re * re + im * im).sqrt());
+                    assert!(
+                        (f64::from(got.re) - re).abs() < tol,
+                        "n {n} row {r} bin {k}"
+                    );
+                    assert!(
+                        (f64::from(got.im) - im).abs() < tol,
+                        "n {n} row {r} bin {k}"
+                    );
+                }
+            }
+            // Rows past `rows` are not written.
+            assert!(out[stride - 1].re.is_nan());
         }
     }
 

@@ -5,7 +5,7 @@
 //! weighted by a Hann window over the scales; the filter is learnt along the scale axis.
 
 use crate::features::fhog::Fhog;
-use crate::fourier::{Fft1, C32};
+use crate::fourier::{Fft1, RealDft, C32};
 use crate::image::resize::Resizer;
 use crate::image::subwindow::get_scale_subwindow;
 use crate::image::{Frame, ImageBuf};
@@ -47,15 +47,22 @@ pub struct ScaleFilter {
     rate: f32,
     n: usize,
     rows: usize,
+    /// `rows` rounded up to a multiple of 8: the stride of the sample and spectrum matrices.
+    stride: usize,
     nc: usize,
+    /// `sf_num`, bin-major: bin `k` of row `r` at `k·stride + r`.
     num: Vec<C32>,
     den: Vec<f32>,
     fft: Fft1,
+    /// The transform of the sample rows along the scales.
+    dft: RealDft,
     fhog: Fhog,
     resizer: Resizer,
     patch: ImageBuf<u8>,
     hog: Vec<f32>,
+    /// Scale-major: scale `s` of row `r` at `s·stride + r`.
     sample: Vec<f32>,
+    /// The sample's spectrum along the scales, bin-major like `num`.
     spec: Vec<C32>,
     acc: Vec<C32>,
     resp: Vec<f32>,
@@ -106,6 +113,7 @@ impl ScaleFilter {
         let max_factor = step.powf((max_ratio.ln() / ln).floor());
         let cells = (model_sz[0] / 4) * (model_sz[1] / 4);
         let rows = cells * SCALE_HOG_CHANNELS;
+        let stride = rows.div_ceil(8) * 8;
         ScaleFilter {
             base_target_sz: [base_target_sz[0] as f64, base_target_sz[1] as f64],
             model_sz,
@@ -118,16 +126,18 @@ impl ScaleFilter {
             rate: params.learning_rate_scale,
             n,
             rows,
+            stride,
             nc,
-            num: vec![C32::default(); rows * nc],
+            num: vec![C32::default(); stride * nc],
             den: vec![0.0; nc],
             fft,
+            dft: RealDft::new(n),
             fhog: Fhog::new(),
             resizer: Resizer::new(),
             patch: ImageBuf::new(model_sz[0], model_sz[1], 3),
             hog: Vec::new(),
-            sample: vec![0.0; rows * n],
-            spec: vec![C32::default(); rows * nc],
+            sample: vec![0.0; stride * n],
+            spec: vec![C32::default(); stride * nc],
             acc: vec![C32::default(); nc],
             resp: vec![0.0; n],
             initialised: false,
@@ -212,22 +222,18 @@ impl ScaleFilter {
                 last_sz = Some(sz);
             }
             let w = self.window[s];
-            for (r, v) in self.hog[..rows].iter().enumerate() {
-                self.sample[r * n + s] = v * w;
+            let column = &mut self.sample[s * self.stride..][..rows];
+            for (x, v) in column.iter_mut().zip(&self.hog[..rows]) {
+                *x = v * w;
             }
         }
         self.transform();
     }
 
-    /// FFT of every row of the sample matrix along the scales.
+    /// DFT of every row of the sample matrix along the scales.
     fn transform(&mut self) {
-        let (n, rows) = (self.n, self.rows);
-        for r in 0..rows {
-            self.fft.forward(
-                &self.sample[r * n..(r + 1) * n],
-                &mut self.spec[r * self.nc..(r + 1) * self.nc],
-            );
-        }
+        self.dft
+            .forward_columns(&self.sample, self.rows, self.stride, &mut self.spec);
     }
 
     /// Detection (§14): the response over scales at `pos`; returns the 0-based index of its
@@ -244,12 +250,17 @@ impl ScaleFilter {
 
     /// The response of the current sample spectrum and its first maximum.
     fn respond(&mut self) -> (usize, &[f32]) {
-        let nc = self.nc;
-        self.acc.iter_mut().for_each(|v| *v = C32::default());
-        for (num, x) in self.num.chunks_exact(nc).zip(self.spec.chunks_exact(nc)) {
-            for k in 0..nc {
-                self.acc[k] += num[k] * x[k];
+        let (rows, stride) = (self.rows, self.stride);
+        for (k, a) in self.acc.iter_mut().enumerate() {
+            let (num, x) = (
+                &self.num[k * stride..][..rows],
+                &self.spec[k * stride..][..rows],
+            );
+            let mut sum = C32::default();
+            for (n, x) in num.iter().zip(x) {
+                sum += n * x;
             }
+            *a = sum;
         }
         for (a, d) in self.acc.iter_mut().zip(&self.den) {
             *a /= d + self.lambda;
@@ -309,25 +320,22 @@ impl ScaleFilter {
 
     /// Blends the model with the current sample spectrum.
     fn update_model(&mut self) {
-        let nc = self.nc;
+        let (rows, stride) = (self.rows, self.stride);
         let (keep, take) = if self.initialised {
             (1.0 - self.rate, self.rate)
         } else {
             (0.0, 1.0)
         };
-        self.acc.iter_mut().for_each(|v| *v = C32::default());
-        for (num, x) in self
-            .num
-            .chunks_exact_mut(nc)
-            .zip(self.spec.chunks_exact(nc))
-        {
-            for k in 0..nc {
-                num[k] = num[k] * keep + self.ysf[k] * x[k].conj() * take;
-                self.acc[k].re += x[k].norm_sqr();
+        for (k, d) in self.den.iter_mut().enumerate() {
+            let num = &mut self.num[k * stride..][..rows];
+            let x = &self.spec[k * stride..][..rows];
+            let y = self.ysf[k];
+            let mut energy = 0.0f32;
+            for (n, x) in num.iter_mut().zip(x) {
+                *n = *n * keep + y * x.conj() * take;
+                energy += x.norm_sqr();
             }
-        }
-        for (d, a) in self.den.iter_mut().zip(&self.acc) {
-            *d = *d * keep + a.re * take;
+            *d = *d * keep + energy * take;
         }
         self.initialised = true;
     }
@@ -369,7 +377,7 @@ mod tests {
         let rows = 8 * 3 * 31;
         for s in 0..51 {
             for r in 0..rows {
-                f.sample[r * 51 + s] = x[s * rows + r];
+                f.sample[s * f.stride + r] = x[s * rows + r];
             }
         }
         f.transform();
@@ -402,7 +410,7 @@ mod tests {
             for (row, &v) in hog[..f.rows].iter().enumerate() {
                 let want = v * f.window[s];
                 assert_eq!(
-                    f.sample[row * f.n + s].to_bits(),
+                    f.sample[s * f.stride + row].to_bits(),
                     want.to_bits(),
                     "scale {s}"
                 );
