@@ -49,7 +49,6 @@ pub struct ScaleFilter {
     rows: usize,
     /// `rows` rounded up to a multiple of 8: the stride of the sample and spectrum matrices.
     stride: usize,
-    nc: usize,
     /// `sf_num`, bin-major: bin `k` of row `r` at `k·stride + r`.
     num: Vec<C32>,
     den: Vec<f32>,
@@ -127,7 +126,6 @@ impl ScaleFilter {
             n,
             rows,
             stride,
-            nc,
             num: vec![C32::default(); stride * nc],
             den: vec![0.0; nc],
             fft,
