@@ -888,9 +888,12 @@ impl Fhog {
         out.clear();
         out.resize(n_channels * nb, 0.0);
         // Channels 0–17 from R1, 18–26 from R2: sum over the 4 normalisers of 0.5·min(v·N, 0.2).
-        // Cells are independent, so four of them go through the same operations in SIMD lanes.
-        let whole = nb - nb % 4;
-        let (clip, half) = (F32x4::splat(CLIP), F32x4::splat(0.5));
+        // Cells are independent, so eight of them go through the same operations in SIMD lanes
+        // (plain arrays, which the AVX2 copy of this code vectorises 8 wide and the baseline copy
+        // 4 wide; `clip` is `minps`, which equals `f32::min` here: no NaN reaches it).
+        const L: usize = 8;
+        let whole = nb - nb % L;
+        let clip = |x: f32| if x < CLIP { x } else { CLIP };
         let n_orient_out = n_channels.min(N_BINS + N_ORIENTS);
         for (ch, o_plane) in out.chunks_exact_mut(nb).take(n_orient_out).enumerate() {
             let src = if ch < N_BINS {
@@ -898,13 +901,19 @@ impl Fhog {
             } else {
                 &insens[(ch - N_BINS) * nb..][..nb]
             };
-            for i in (0..whole).step_by(4) {
-                let v = F32x4::load(&src[i..]);
-                let mut acc = F32x4::zero();
+            for ((v, o), i) in src[..whole]
+                .chunks_exact(L)
+                .zip(o_plane[..whole].chunks_exact_mut(L))
+                .zip((0..whole).step_by(L))
+            {
+                let mut acc = [0.0f32; L];
                 for n in n4 {
-                    acc = acc.add(v.mul(F32x4::load(&n[i..])).min(clip).mul(half));
+                    let n = &n[i..i + L];
+                    for l in 0..L {
+                        acc[l] += clip(v[l] * n[l]) * 0.5;
+                    }
                 }
-                acc.store(&mut o_plane[i..]);
+                o.copy_from_slice(&acc);
             }
             for i in whole..nb {
                 let v = src[i];
@@ -920,14 +929,17 @@ impl Fhog {
         if n_channels > N_BINS + N_ORIENTS {
             let tex = &mut out[(N_BINS + N_ORIENTS) * nb..];
             let n_tex = (n_channels - N_BINS - N_ORIENTS).min(4);
-            let weight = F32x4::splat(TEXTURE_WEIGHT);
             for src in hist.chunks_exact(nb) {
                 for (t, n) in n4.iter().enumerate().take(n_tex) {
                     let t_plane = &mut tex[t * nb..][..nb];
-                    for i in (0..whole).step_by(4) {
-                        let v = F32x4::load(&src[i..]);
-                        let add = v.mul(F32x4::load(&n[i..])).min(clip).mul(weight);
-                        F32x4::load(&t_plane[i..]).add(add).store(&mut t_plane[i..]);
+                    for ((tp, v), n) in t_plane[..whole]
+                        .chunks_exact_mut(L)
+                        .zip(src[..whole].chunks_exact(L))
+                        .zip(n[..whole].chunks_exact(L))
+                    {
+                        for l in 0..L {
+                            tp[l] += clip(v[l] * n[l]) * TEXTURE_WEIGHT;
+                        }
                     }
                     for i in whole..nb {
                         t_plane[i] += (src[i] * n[i]).min(CLIP) * TEXTURE_WEIGHT;
