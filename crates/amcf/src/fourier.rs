@@ -38,6 +38,122 @@ pub struct RealDft {
     diffs: Vec<[f32; DFT_LANES]>,
 }
 
+/// The inverse of [`RealDft`] for odd `n`: `x[s] = Re X_0 + Σ_{k=1}^{(n−1)/2} 2·(Re X_k·
+/// cos(2πsk/n) − Im X_k·sin(2πsk/n))` (the unnormalised inverse of a Hermitian spectrum given
+/// as its half, as realfft's complex-to-real transform; `Im X_0` is ignored), eight signals per
+/// group of SIMD lanes, terms in order of `k`.
+#[derive(Debug, Clone)]
+pub struct RealIdft {
+    n: usize,
+    /// `cos(2πsk/n)` for `s = 0..n` (outer) and `k = 1..=(n−1)/2` (inner).
+    cos: Vec<f32>,
+    sin: Vec<f32>,
+}
+
+impl RealIdft {
+    /// The tables of odd length `n` (`None` for even `n`).
+    pub fn new(n: usize) -> Option<Self> {
+        if n % 2 == 0 {
+            return None;
+        }
+        let half = (n - 1) / 2;
+        let (mut cos, mut sin) = (Vec::with_capacity(n * half), Vec::with_capacity(n * half));
+        for s in 0..n {
+            for k in 1..=half {
+                let a = 2.0 * std::f64::consts::PI * ((s * k) % n) as f64 / n as f64;
+                cos.push(a.cos() as f32);
+                sin.push(a.sin() as f32);
+            }
+        }
+        Some(RealIdft { n, cos, sin })
+    }
+
+    /// Inverts `rows` half spectra stored bin-major (bin `k` of signal `r` at
+    /// `spec[k·stride + r]`) into `out[s·stride + r]`.
+    pub fn inverse_columns(&self, spec: &[C32], rows: usize, stride: usize, out: &mut [f32]) {
+        assert!(stride >= rows && spec.len() >= (self.n / 2 + 1) * stride);
+        assert!(out.len() >= self.n * stride);
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::use_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
+            return unsafe { self.inverse_columns_avx2(spec, rows, stride, out) };
+        }
+        self.inverse_columns_body(spec, rows, stride, out);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn inverse_columns_avx2(
+        &self,
+        spec: &[C32],
+        rows: usize,
+        stride: usize,
+        out: &mut [f32],
+    ) {
+        self.inverse_columns_body(spec, rows, stride, out);
+    }
+
+    #[inline(always)]
+    fn inverse_columns_body(&self, spec: &[C32], rows: usize, stride: usize, out: &mut [f32]) {
+        const L: usize = DFT_LANES;
+        let (n, half) = (self.n, (self.n - 1) / 2);
+        let mut re = [[0.0f32; L]; 64];
+        let mut im = [[0.0f32; L]; 64];
+        assert!(half < 64);
+        for r0 in (0..rows).step_by(L) {
+            let valid = L.min(rows - r0);
+            for k in 0..=half {
+                for l in 0..L {
+                    let v = if l < valid {
+                        spec[k * stride + r0 + l]
+                    } else {
+                        C32::default()
+                    };
+                    re[k][l] = v.re;
+                    im[k][l] = v.im;
+                }
+            }
+            for s in 0..n {
+                let (c, sn) = (&self.cos[s * half..][..half], &self.sin[s * half..][..half]);
+                let mut acc = re[0];
+                for k in 0..half {
+                    let (ck, sk, xr, xi) = (c[k], sn[k], re[k + 1], im[k + 1]);
+                    for l in 0..L {
+                        let t = xr[l] * ck - xi[l] * sk;
+                        acc[l] += t + t;
+                    }
+                }
+                out[s * stride + r0..][..valid].copy_from_slice(&acc[..valid]);
+            }
+        }
+    }
+}
+
+/// Rows of an odd prime length from 37 on, which realfft transforms through Rader's algorithm:
+/// a direct real DFT with the rows in SIMD lanes ([`RealDft`], [`RealIdft`]) on the transposed
+/// plane.
+#[derive(Debug, Clone)]
+struct OddRows {
+    forward: RealDft,
+    inverse: RealIdft,
+    /// The plane transposed (`w × h`).
+    t: Vec<f32>,
+}
+
+impl OddRows {
+    fn new(h: usize, w: usize) -> Option<Self> {
+        let prime = w >= 3 && (2..w).take_while(|d| d * d <= w).all(|d| w % d != 0);
+        if !prime || !(37..=61).contains(&w) {
+            return None;
+        }
+        Some(OddRows {
+            forward: RealDft::new(w),
+            inverse: RealIdft::new(w)?,
+            t: vec![0.0; w * h],
+        })
+    }
+}
+
 impl RealDft {
     /// The tables of length `n` (angles in f64, rounded to f32).
     pub fn new(n: usize) -> Self {
@@ -414,6 +530,8 @@ pub struct Fft2 {
     prime_rows: Option<PrimeRows>,
     /// The column transforms in SIMD lanes, for the lengths [`OddColumns`] takes (else rustfft).
     odd_columns: Option<OddColumns>,
+    /// The row transforms in SIMD lanes, for the lengths [`OddRows`] takes (else realfft).
+    odd_rows: Option<OddRows>,
 }
 
 /// The forward real FFT of rows whose complex FFT rustfft does with one of its generated prime
@@ -617,6 +735,7 @@ impl Fft2 {
             scratch: vec![C32::default(); scratch_len],
             prime_rows: None,
             odd_columns: OddColumns::new(h),
+            odd_rows: OddRows::new(h, w),
         };
         let primes = [7, 11, 13, 17, 19, 23, 29, 31];
         let n = if w % 2 == 1 { w } else { w / 2 };
@@ -687,7 +806,16 @@ impl Fft2 {
         debug_assert_eq!(x.len(), h * w);
         debug_assert_eq!(out.len(), h * wc);
         let mut first = 0;
-        if let Some(pr) = self.prime_rows.as_mut() {
+        if let Some(rows) = self.odd_rows.as_mut() {
+            for (r, row) in x.chunks_exact(w).enumerate() {
+                for (s, &v) in row.iter().enumerate() {
+                    rows.t[s * h + r] = v;
+                }
+            }
+            // Bin k of row r lands at k·h + r: the spectrum's column-major layout.
+            rows.forward.forward_columns(&rows.t, h, h, out);
+            first = h;
+        } else if let Some(pr) = self.prime_rows.as_mut() {
             let whole = h - h % 4;
             for r in (0..whole).step_by(4) {
                 let row = |i: usize| &x[(r + i) * w..(r + i + 1) * w];
@@ -726,6 +854,15 @@ impl Fft2 {
                 .process_with_scratch(&mut self.work, &mut self.scratch),
         }
         let scale = 1.0 / (h * w) as f32;
+        if let Some(rows) = self.odd_rows.as_mut() {
+            rows.inverse.inverse_columns(&self.work, h, h, &mut rows.t);
+            for (r, row) in out.chunks_exact_mut(w).enumerate() {
+                for (s, o) in row.iter_mut().enumerate() {
+                    *o = rows.t[s * h + r] * scale;
+                }
+            }
+            return;
+        }
         for r in 0..h {
             for c in 0..wc {
                 self.row_spec[c] = self.work[c * h + r];
