@@ -166,9 +166,9 @@ impl ScaleFilter {
     }
 
     /// The sample matrix (rows × scales), fHOG of each scaled crop times the scale window, and
-    /// its FFT along the scales. With `remember`, the crop sizes and their fHOG are kept for
-    /// [`ScaleFilter::learn_on_detected_frame`]; with `reuse`, crops of a size the last
-    /// detection sampled take its fHOG (the caller guarantees the same frame and centre).
+    /// its DFT along the scales. With [`Reuse::Remember`], the crop sizes and their fHOG are kept
+    /// for [`ScaleFilter::learn_on_detected_frame`]; with [`Reuse::Detected`], crops of a size the
+    /// last detection sampled take its fHOG (the caller guarantees the same frame and centre).
     fn sample(&mut self, frame: &Frame, pos: [f64; 2], scale_factor: f64, mode: Reuse) {
         let (n, rows) = (self.n, self.rows);
         if mode == Reuse::Remember {

@@ -92,6 +92,7 @@ struct Tap {
 /// order, padded to the longest column with terms of weight 0 (adding `+0` to a sum of
 /// non-negative terms changes no bit). Term `t` of group `g` is entry `g·taps + t`.
 #[derive(Debug, Default)]
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 struct AreaGather {
     groups: usize,
     taps: usize,
@@ -105,6 +106,7 @@ struct AreaGather {
     row_needs: usize,
 }
 
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 impl AreaGather {
     /// Rebuilds the tables for RGB rows of `src_w` pixels from the column table, reusing the
     /// buffers.
@@ -214,6 +216,7 @@ impl AreaGather {
 /// values `0..4·len()`; the rest of the row (taps too far apart, or a window past the row's
 /// end) takes the scalar code.
 #[derive(Debug, Default)]
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 struct HGroups {
     /// First source byte of each group's 16-byte window.
     src: Vec<u32>,
@@ -223,6 +226,7 @@ struct HGroups {
     weights: Vec<[i16; 8]>,
 }
 
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 impl HGroups {
     /// Rebuilds the groups for RGB rows of `src_w` pixels and the taps `xtab` (one per output
     /// pixel), reusing the buffers.
@@ -380,13 +384,18 @@ pub struct Resizer {
     rows_i: [Vec<i16>; 2],
     /// Linear RGB path (AVX2): the horizontal pass in groups of four output values, for the
     /// geometry in `geometry` when `hgroups_built`.
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     hgroups: HGroups,
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     hgroups_built: bool,
     /// Fractional area RGB path (AVX2): the column table as gathers, for the geometry in
     /// `geometry` when `area_gather_built`.
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     area_gather: AreaGather,
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     area_gather_built: bool,
     /// Fractional area RGB path (AVX2): an output row in planar `uint8`, before interleaving.
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     planar_u8: Vec<u8>,
     /// Linear float path: horizontally filtered source rows.
     rows_f: [Vec<f32>; 2],
