@@ -224,6 +224,8 @@ struct HGroups {
     masks: Vec<[u8; 16]>,
     /// `(w0, w1)` of each value, as `pmaddwd` takes them.
     weights: Vec<[i16; 8]>,
+    /// Bytes a source row must hold: the last window's end.
+    row_needs: usize,
 }
 
 #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
@@ -262,6 +264,7 @@ impl HGroups {
             g.masks.push(mask);
             g.weights.push(weights);
         }
+        g.row_needs = g.src.iter().map(|&o| o as usize + 16).max().unwrap_or(0);
     }
 
     /// [`hpass_u8`] of RGB row `s` with the taps `xtab` the groups were built from: the groups'
@@ -290,11 +293,11 @@ impl HGroups {
         use std::arch::x86_64::*;
         let n = self.src.len();
         assert!(out.len() >= 4 * n);
-        assert!(self.src.iter().all(|&o| o as usize + 16 <= s.len()));
+        assert!(self.row_needs <= s.len());
         let (sp, op) = (s.as_ptr(), out.as_mut_ptr());
         let mut g = 0;
         while g + 2 <= n {
-            // SAFETY: every window lies inside `s` (checked above); the store writes values
+            // SAFETY: every window lies inside `s` (`row_needs`, checked above); the store writes values
             // 4g .. 4g + 8 of `out`.
             unsafe {
                 let w0 = _mm_loadu_si128(sp.add(self.src[g] as usize).cast());
@@ -1102,15 +1105,10 @@ impl Resizer {
                 unsafe { gather.sums(src.row(sy, row_buf), acc) };
                 held = Some(key);
             }
-            let boundary = (dy + 1) as f32 * scale_y;
-            if boundary > (sy + 1) as f32 && sy + 1 != src_h {
-                for (&a, k) in acc.iter().zip(carry.iter_mut()) {
-                    *k += a;
-                }
+            let Some(beta) = area_row_boundary(sy, src_h, acc, carry, dy, scale_y) else {
                 continue;
-            }
+            };
             // fold_area_row's output step on the planar sums, then interleaved.
-            let beta = ((sy + 1) as f32 - boundary).max(0.0);
             if let Some(out) = dst.data.get_mut(dy * row_len..(dy + 1) * row_len) {
                 emit_area_row(acc, carry, beta, planar_u8);
                 let (r, rest) = planar_u8.split_at(wp);
@@ -1226,19 +1224,35 @@ fn fold_area_row<T: Sample>(
     scale_y: f32,
     dst: &mut ImageBuf<T>,
 ) -> usize {
-    let boundary = (dy + 1) as f32 * scale_y;
-    if boundary > (sy + 1) as f32 && sy + 1 != src_h {
-        for (&a, k) in acc.iter().zip(carry.iter_mut()) {
-            *k += a;
-        }
+    let Some(beta) = area_row_boundary(sy, src_h, acc, carry, dy, scale_y) else {
         return dy;
-    }
-    let beta = ((sy + 1) as f32 - boundary).max(0.0);
+    };
     let row_len = acc.len();
     if let Some(out) = dst.data.get_mut(dy * row_len..(dy + 1) * row_len) {
         emit_area_row(acc, carry, beta, out);
     }
     dy + 1
+}
+
+/// The vertical step of [`fold_area_row`]: `None` (after `carry += acc`) while source row `sy`
+/// lies inside output row `dy`, else the weight `beta` of the row's part below the boundary.
+#[inline(always)]
+fn area_row_boundary(
+    sy: usize,
+    src_h: usize,
+    acc: &[f32],
+    carry: &mut [f32],
+    dy: usize,
+    scale_y: f32,
+) -> Option<f32> {
+    let boundary = (dy + 1) as f32 * scale_y;
+    if boundary > (sy + 1) as f32 && sy + 1 != src_h {
+        for (&a, k) in acc.iter().zip(carry.iter_mut()) {
+            *k += a;
+        }
+        return None;
+    }
+    Some(((sy + 1) as f32 - boundary).max(0.0))
 }
 
 /// The output row `out` of [`fold_area_row`] at a boundary with weight `beta`: `carry + acc·(1 −
