@@ -11,6 +11,10 @@ use std::sync::Arc;
 use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
 use rustfft::{Fft, FftPlanner};
 
+mod lanes;
+
+use lanes::{LaneFft, LANES};
+
 use crate::simd::F32x4;
 
 /// Single-precision complex number.
@@ -36,122 +40,6 @@ pub struct RealDft {
     /// Per group: `x[s] + x[n−s]` and `x[s] − x[n−s]` for `s = 1..=⌊(n−1)/2⌋`.
     sums: Vec<[f32; DFT_LANES]>,
     diffs: Vec<[f32; DFT_LANES]>,
-}
-
-/// The inverse of [`RealDft`] for odd `n`: `x[s] = Re X_0 + Σ_{k=1}^{(n−1)/2} 2·(Re X_k·
-/// cos(2πsk/n) − Im X_k·sin(2πsk/n))` (the unnormalised inverse of a Hermitian spectrum given
-/// as its half, as realfft's complex-to-real transform; `Im X_0` is ignored), eight signals per
-/// group of SIMD lanes, terms in order of `k`.
-#[derive(Debug, Clone)]
-pub struct RealIdft {
-    n: usize,
-    /// `cos(2πsk/n)` for `s = 0..n` (outer) and `k = 1..=(n−1)/2` (inner).
-    cos: Vec<f32>,
-    sin: Vec<f32>,
-}
-
-impl RealIdft {
-    /// The tables of odd length `n` (`None` for even `n`).
-    pub fn new(n: usize) -> Option<Self> {
-        if n % 2 == 0 {
-            return None;
-        }
-        let half = (n - 1) / 2;
-        let (mut cos, mut sin) = (Vec::with_capacity(n * half), Vec::with_capacity(n * half));
-        for s in 0..n {
-            for k in 1..=half {
-                let a = 2.0 * std::f64::consts::PI * ((s * k) % n) as f64 / n as f64;
-                cos.push(a.cos() as f32);
-                sin.push(a.sin() as f32);
-            }
-        }
-        Some(RealIdft { n, cos, sin })
-    }
-
-    /// Inverts `rows` half spectra stored bin-major (bin `k` of signal `r` at
-    /// `spec[k·stride + r]`) into `out[s·stride + r]`.
-    pub fn inverse_columns(&self, spec: &[C32], rows: usize, stride: usize, out: &mut [f32]) {
-        assert!(stride >= rows && spec.len() >= (self.n / 2 + 1) * stride);
-        assert!(out.len() >= self.n * stride);
-        #[cfg(target_arch = "x86_64")]
-        if crate::simd::use_avx2() {
-            // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
-            return unsafe { self.inverse_columns_avx2(spec, rows, stride, out) };
-        }
-        self.inverse_columns_body(spec, rows, stride, out);
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    unsafe fn inverse_columns_avx2(
-        &self,
-        spec: &[C32],
-        rows: usize,
-        stride: usize,
-        out: &mut [f32],
-    ) {
-        self.inverse_columns_body(spec, rows, stride, out);
-    }
-
-    #[inline(always)]
-    fn inverse_columns_body(&self, spec: &[C32], rows: usize, stride: usize, out: &mut [f32]) {
-        const L: usize = DFT_LANES;
-        let (n, half) = (self.n, (self.n - 1) / 2);
-        let mut re = [[0.0f32; L]; 64];
-        let mut im = [[0.0f32; L]; 64];
-        assert!(half < 64);
-        for r0 in (0..rows).step_by(L) {
-            let valid = L.min(rows - r0);
-            for k in 0..=half {
-                for l in 0..L {
-                    let v = if l < valid {
-                        spec[k * stride + r0 + l]
-                    } else {
-                        C32::default()
-                    };
-                    re[k][l] = v.re;
-                    im[k][l] = v.im;
-                }
-            }
-            for s in 0..n {
-                let (c, sn) = (&self.cos[s * half..][..half], &self.sin[s * half..][..half]);
-                let mut acc = re[0];
-                for k in 0..half {
-                    let (ck, sk, xr, xi) = (c[k], sn[k], re[k + 1], im[k + 1]);
-                    for l in 0..L {
-                        let t = xr[l] * ck - xi[l] * sk;
-                        acc[l] += t + t;
-                    }
-                }
-                out[s * stride + r0..][..valid].copy_from_slice(&acc[..valid]);
-            }
-        }
-    }
-}
-
-/// Rows of an odd prime length from 37 on, which realfft transforms through Rader's algorithm:
-/// a direct real DFT with the rows in SIMD lanes ([`RealDft`], [`RealIdft`]) on the transposed
-/// plane.
-#[derive(Debug, Clone)]
-struct OddRows {
-    forward: RealDft,
-    inverse: RealIdft,
-    /// The plane transposed (`w × h`).
-    t: Vec<f32>,
-}
-
-impl OddRows {
-    fn new(h: usize, w: usize) -> Option<Self> {
-        let prime = w >= 3 && (2..w).take_while(|d| d * d <= w).all(|d| w % d != 0);
-        if !prime || !(37..=61).contains(&w) {
-            return None;
-        }
-        Some(OddRows {
-            forward: RealDft::new(w),
-            inverse: RealIdft::new(w)?,
-            t: vec![0.0; w * h],
-        })
-    }
 }
 
 impl RealDft {
@@ -266,7 +154,7 @@ impl RealDft {
 }
 
 /// Lanes of [`OddColumns`]: columns transformed together.
-const COL_LANES: usize = 8;
+const COL_LANES: usize = LANES;
 type Lanes = [f32; COL_LANES];
 
 /// The complex DFT of the spectrum's columns when their length `h` is an odd prime `m` or `2m`
@@ -512,6 +400,227 @@ impl Sym<'_> {
     }
 }
 
+/// The row transforms for odd row lengths `w`: realfft transforms an odd-length real row as a
+/// complex FFT of the whole row, so two real rows `x_a`, `x_b` go through one complex transform
+/// `z = x_a + i·x_b` ([`LaneFft`], eight row pairs per group of SIMD lanes) and are separated by
+/// the conjugate symmetry of real signals' spectra: `A_k = (Z_k + conj Z_{w−k})/2`,
+/// `B_k = −i·(Z_k − conj Z_{w−k})/2`. The inverse packs `A + i·B` likewise. The values are those
+/// of a mathematically equal sum, not bit for bit realfft's (about 1e-7 relative).
+#[derive(Debug, Clone)]
+struct PairedRows {
+    fft: LaneFft,
+    re: Vec<Lanes>,
+    im: Vec<Lanes>,
+}
+
+impl PairedRows {
+    /// For odd `w ≥ 3` whose prime factors [`LaneFft`] takes, else `None`.
+    fn new(w: usize) -> Option<Self> {
+        if w % 2 == 0 || w < 3 {
+            return None;
+        }
+        Some(PairedRows {
+            fft: LaneFft::new(w)?,
+            re: vec![[0.0; LANES]; w],
+            im: vec![[0.0; LANES]; w],
+        })
+    }
+
+    /// The half spectra of the `h` rows of `x` into `out` (column-major, column stride `h`).
+    fn forward(&mut self, x: &[f32], h: usize, out: &mut [C32]) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::use_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
+            return unsafe { self.forward_avx2(x, h, out) };
+        }
+        self.forward_body(x, h, out);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn forward_avx2(&mut self, x: &[f32], h: usize, out: &mut [C32]) {
+        self.forward_body(x, h, out);
+    }
+
+    #[inline(always)]
+    fn forward_body(&mut self, x: &[f32], h: usize, out: &mut [C32]) {
+        let w = self.re.len();
+        let wc = w / 2 + 1;
+        let (lre, lim) = (&mut self.re[..], &mut self.im[..]);
+        for r0 in (0..h).step_by(2 * LANES) {
+            // Rows r0 + 2l and r0 + 2l + 1 as the real and imaginary parts of lane l.
+            for l0 in [0, 4] {
+                let mut ra: [Option<&[f32]>; 4] = [None; 4];
+                let mut rb: [Option<&[f32]>; 4] = [None; 4];
+                for j in 0..4 {
+                    let r = r0 + 2 * (l0 + j);
+                    if r < h {
+                        ra[j] = Some(&x[r * w..(r + 1) * w]);
+                    }
+                    if r + 1 < h {
+                        rb[j] = Some(&x[(r + 1) * w..(r + 2) * w]);
+                    }
+                }
+                rows_to_lanes(ra, lre, l0);
+                rows_to_lanes(rb, lim, l0);
+            }
+            self.fft.forward(lre, lim);
+            for k in 0..wc {
+                let kk = if k == 0 { 0 } else { w - k };
+                let (zr, zi, cr, ci) = (lre[k], lim[k], lre[kk], lim[kk]);
+                let are: Lanes = std::array::from_fn(|l| (zr[l] + cr[l]) * 0.5);
+                let aim: Lanes = std::array::from_fn(|l| (zi[l] - ci[l]) * 0.5);
+                let bre: Lanes = std::array::from_fn(|l| (zi[l] + ci[l]) * 0.5);
+                let bim: Lanes = std::array::from_fn(|l| (cr[l] - zr[l]) * 0.5);
+                let col = &mut out[k * h..(k + 1) * h];
+                for l0 in [0, 4] {
+                    let ld = |v: &Lanes| F32x4::load(&v[l0..l0 + 4]);
+                    let t = F32x4::transpose4([ld(&are), ld(&aim), ld(&bre), ld(&bim)]);
+                    for (j, tj) in t.iter().enumerate() {
+                        let r = r0 + 2 * (l0 + j);
+                        let [a_re, a_im, b_re, b_im] = tj.to_array();
+                        if r < h {
+                            col[r] = C32::new(a_re, a_im);
+                        }
+                        if r + 1 < h {
+                            col[r + 1] = C32::new(b_re, b_im);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// `real` inverse row transforms of `work` (column-major half spectra after the column
+    /// pass), times `scale`, into the rows of `out`.
+    fn inverse(&mut self, work: &[C32], h: usize, scale: f32, out: &mut [f32]) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::use_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
+            return unsafe { self.inverse_avx2(work, h, scale, out) };
+        }
+        self.inverse_body(work, h, scale, out);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn inverse_avx2(&mut self, work: &[C32], h: usize, scale: f32, out: &mut [f32]) {
+        self.inverse_body(work, h, scale, out);
+    }
+
+    #[inline(always)]
+    fn inverse_body(&mut self, work: &[C32], h: usize, scale: f32, out: &mut [f32]) {
+        let w = self.re.len();
+        let wc = w / 2 + 1;
+        let (lre, lim) = (&mut self.re[..], &mut self.im[..]);
+        for r0 in (0..h).step_by(2 * LANES) {
+            // Z = A + i·B with both halves of the row spectra: Z_k = A_k + i·B_k and, for the
+            // mirrored bins, Z_{w−k} = conj A_k + i·conj B_k. Taking the real part of the full
+            // inverse drops the imaginary part of each row's DC (w is odd: no Nyquist bin).
+            for k in 0..wc {
+                let col = &work[k * h..(k + 1) * h];
+                let mut q = [[0.0f32; LANES]; 4];
+                for l0 in [0, 4] {
+                    let mut m = [F32x4::zero(); 4];
+                    for (j, mj) in m.iter_mut().enumerate() {
+                        let r = r0 + 2 * (l0 + j);
+                        let a = if r < h { col[r] } else { C32::default() };
+                        let b = if r + 1 < h {
+                            col[r + 1]
+                        } else {
+                            C32::default()
+                        };
+                        *mj = F32x4::load(&[a.re, a.im, b.re, b.im]);
+                    }
+                    for (qi, ti) in q.iter_mut().zip(F32x4::transpose4(m)) {
+                        ti.store(&mut qi[l0..l0 + 4]);
+                    }
+                }
+                let [are, mut aim, bre, mut bim] = q;
+                if k == 0 {
+                    aim = [0.0; LANES];
+                    bim = [0.0; LANES];
+                }
+                lre[k] = std::array::from_fn(|l| are[l] - bim[l]);
+                lim[k] = std::array::from_fn(|l| aim[l] + bre[l]);
+                if k != 0 {
+                    lre[w - k] = std::array::from_fn(|l| are[l] + bim[l]);
+                    lim[w - k] = std::array::from_fn(|l| bre[l] - aim[l]);
+                }
+            }
+            self.fft.inverse(lre, lim);
+            for l0 in [0, 4] {
+                let mut ra = [None; 4];
+                let mut rb = [None; 4];
+                for j in 0..4 {
+                    let r = r0 + 2 * (l0 + j);
+                    ra[j] = (r < h).then_some(r);
+                    rb[j] = (r + 1 < h).then_some(r + 1);
+                }
+                lanes_to_rows(lre, l0, ra, w, scale, out);
+                lanes_to_rows(lim, l0, rb, w, scale, out);
+            }
+        }
+    }
+}
+
+/// Values of four rows (`None`: a row of zeros) into lanes `l0..l0 + 4` of `lanes`
+/// (`lanes[i][l0 + j] = rows[j][i]`), four values at a time through 4×4 transposes.
+#[inline(always)]
+fn rows_to_lanes(rows: [Option<&[f32]>; 4], lanes: &mut [Lanes], l0: usize) {
+    let w = lanes.len();
+    let whole = w - w % 4;
+    for i in (0..whole).step_by(4) {
+        let mut m = [F32x4::zero(); 4];
+        for (mj, r) in m.iter_mut().zip(&rows) {
+            if let Some(r) = r {
+                *mj = F32x4::load(&r[i..i + 4]);
+            }
+        }
+        for (j, t) in F32x4::transpose4(m).into_iter().enumerate() {
+            t.store(&mut lanes[i + j][l0..l0 + 4]);
+        }
+    }
+    for (i, v) in lanes.iter_mut().enumerate().skip(whole) {
+        for (j, r) in rows.iter().enumerate() {
+            v[l0 + j] = r.map_or(0.0, |r| r[i]);
+        }
+    }
+}
+
+/// The inverse of [`rows_to_lanes`], times `scale`: lanes `l0..l0 + 4` into the rows `rows[j]`
+/// of `out` (`w` long; `None`: not written).
+#[inline(always)]
+fn lanes_to_rows(
+    lanes: &[Lanes],
+    l0: usize,
+    rows: [Option<usize>; 4],
+    w: usize,
+    scale: f32,
+    out: &mut [f32],
+) {
+    let whole = w - w % 4;
+    let sc = F32x4::splat(scale);
+    for i in (0..whole).step_by(4) {
+        let mut m = [F32x4::zero(); 4];
+        for (j, mj) in m.iter_mut().enumerate() {
+            *mj = F32x4::load(&lanes[i + j][l0..l0 + 4]);
+        }
+        for (r, t) in rows.iter().zip(F32x4::transpose4(m)) {
+            if let Some(r) = r {
+                t.mul(sc).store(&mut out[r * w + i..r * w + i + 4]);
+            }
+        }
+    }
+    for (j, r) in rows.iter().enumerate() {
+        if let Some(r) = r {
+            for i in whole..w {
+                out[r * w + i] = lanes[i][l0 + j] * scale;
+            }
+        }
+    }
+}
+
 /// Plans and scratch for the 2-D real FFT of one plane size.
 pub struct Fft2 {
     h: usize,
@@ -530,8 +639,8 @@ pub struct Fft2 {
     prime_rows: Option<PrimeRows>,
     /// The column transforms in SIMD lanes, for the lengths [`OddColumns`] takes (else rustfft).
     odd_columns: Option<OddColumns>,
-    /// The row transforms in SIMD lanes, for the lengths [`OddRows`] takes (else realfft).
-    odd_rows: Option<OddRows>,
+    /// Rows of odd length, two real rows per complex transform in SIMD lanes ([`PairedRows`]).
+    paired_rows: Option<PairedRows>,
 }
 
 /// The forward real FFT of rows whose complex FFT rustfft does with one of its generated prime
@@ -735,11 +844,16 @@ impl Fft2 {
             scratch: vec![C32::default(); scratch_len],
             prime_rows: None,
             odd_columns: OddColumns::new(h),
-            odd_rows: OddRows::new(h, w),
+            paired_rows: PairedRows::new(w),
         };
         let primes = [7, 11, 13, 17, 19, 23, 29, 31];
-        let n = if w % 2 == 1 { w } else { w / 2 };
-        if primes.contains(&n) && h >= 4 && f.rows_agree(PrimeRows::new(w, n)) {
+        let n = w / 2;
+        if f.paired_rows.is_none()
+            && w % 2 == 0
+            && primes.contains(&n)
+            && h >= 4
+            && f.rows_agree(PrimeRows::new(w, n))
+        {
             f.prime_rows = Some(PrimeRows::new(w, n));
         }
         f
@@ -806,14 +920,8 @@ impl Fft2 {
         debug_assert_eq!(x.len(), h * w);
         debug_assert_eq!(out.len(), h * wc);
         let mut first = 0;
-        if let Some(rows) = self.odd_rows.as_mut() {
-            for (r, row) in x.chunks_exact(w).enumerate() {
-                for (s, &v) in row.iter().enumerate() {
-                    rows.t[s * h + r] = v;
-                }
-            }
-            // Bin k of row r lands at k·h + r: the spectrum's column-major layout.
-            rows.forward.forward_columns(&rows.t, h, h, out);
+        if let Some(rows) = self.paired_rows.as_mut() {
+            rows.forward(x, h, out);
             first = h;
         } else if let Some(pr) = self.prime_rows.as_mut() {
             let whole = h - h % 4;
@@ -854,13 +962,8 @@ impl Fft2 {
                 .process_with_scratch(&mut self.work, &mut self.scratch),
         }
         let scale = 1.0 / (h * w) as f32;
-        if let Some(rows) = self.odd_rows.as_mut() {
-            rows.inverse.inverse_columns(&self.work, h, h, &mut rows.t);
-            for (r, row) in out.chunks_exact_mut(w).enumerate() {
-                for (s, o) in row.iter_mut().enumerate() {
-                    *o = rows.t[s * h + r] * scale;
-                }
-            }
+        if let Some(rows) = self.paired_rows.as_mut() {
+            rows.inverse(&self.work, h, scale, out);
             return;
         }
         for r in 0..h {
@@ -1010,20 +1113,12 @@ mod tests {
 
     #[test]
     fn prime_rows_equal_realfft_bit_for_bit() {
-        for (h, w) in [
-            (44, 31),
-            (9, 19),
-            (6, 5),
-            (37, 37),
-            (5, 13),
-            (36, 38),
-            (8, 26),
-            (4, 62),
-            (5, 14),
-        ] {
+        // Even rows 2N with N prime (odd rows go through `PairedRows`).
+        for (h, w) in [(36, 38), (8, 26), (4, 62), (44, 34)] {
             let x = plane(h, w);
             let mut f = Fft2::new([h, w]);
             let used = f.prime_rows.is_some();
+            assert!(used, "{h}x{w}");
             let mut s = vec![C32::default(); f.spectrum_len()];
             f.forward(&x, &mut s);
             f.prime_rows = None;
@@ -1034,6 +1129,47 @@ mod tests {
                 assert_eq!(a.im.to_bits(), b.im.to_bits(), "{h}x{w} (batched: {used})");
             }
             eprintln!("{h}x{w}: batched prime rows {used}");
+        }
+    }
+
+    #[test]
+    fn paired_rows_take_odd_widths_and_match_the_definition() {
+        // Odd widths: row pairs in lanes, with full and partial groups of 16 rows, an odd row
+        // count (the last row has no partner), and widths with radices 3, 5, 7 and primes up
+        // to 61. Width 67 (a prime above 61) and width 1 fall back to realfft.
+        for (h, w) in [
+            (44, 31),
+            (1, 3),
+            (2, 9),
+            (17, 61),
+            (33, 43),
+            (16, 47),
+            (15, 35),
+            (9, 67),
+            (4, 1),
+        ] {
+            let x = plane(h, w);
+            let mut f = Fft2::new([h, w]);
+            assert_eq!(f.paired_rows.is_some(), w != 67 && w != 1, "{h}x{w}");
+            assert!(f.prime_rows.is_none(), "{h}x{w}");
+            let mut s = vec![C32::default(); f.spectrum_len()];
+            f.forward(&x, &mut s);
+            for k in 0..h {
+                for l in 0..=w / 2 {
+                    let (re, im) = dft(&x, h, w, k, l);
+                    let v = s[l * h + k];
+                    let tol = 1e-5 * (h * w) as f64;
+                    assert!(
+                        (f64::from(v.re) - re).abs() < tol && (f64::from(v.im) - im).abs() < tol,
+                        "{h}x{w} ({k},{l}): {v} vs {re} {im}"
+                    );
+                }
+            }
+            let mut y = vec![0.0; h * w];
+            f.inverse(&s, &mut y);
+            for (a, b) in x.iter().zip(&y) {
+                assert!((a - b).abs() < 1e-4, "{h}x{w}: {a} vs {b}");
+            }
         }
     }
 
