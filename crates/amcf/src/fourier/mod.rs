@@ -28,8 +28,10 @@ const DFT_LANES: usize = 8;
 /// − i·Σ (x[s] − x[n−s])·sin(2πsk/n)` (plus `x[n/2]·(−1)^k` for even `n`), `k = 0..=n/2`, with
 /// the terms added in order of `s` (no fused multiply-add), eight signals per group of SIMD
 /// lanes. The scale filter transforms hundreds of 51-point rows a frame; one FFT per row
-/// spends most of its time outside the arithmetic, this spends it in lanes. The values are
-/// those of a mathematically equal sum, not bit for bit realfft's (about 1e-7 relative).
+/// spends most of its time outside the arithmetic, this spends it in lanes. When [`LaneFft`]
+/// takes `n` (51 = 3·17 does), the sums are replaced by an FFT of two signals per lane
+/// ([`PairedSignals`]); the direct sums remain for the other lengths. The values are those of
+/// a mathematically equal sum, not bit for bit realfft's (about 1e-7 relative).
 #[derive(Debug, Clone)]
 pub struct RealDft {
     n: usize,
@@ -40,6 +42,19 @@ pub struct RealDft {
     /// Per group: `x[s] + x[n−s]` and `x[s] − x[n−s]` for `s = 1..=⌊(n−1)/2⌋`.
     sums: Vec<[f32; DFT_LANES]>,
     diffs: Vec<[f32; DFT_LANES]>,
+    /// When [`LaneFft`] takes `n`: an FFT of two signals per lane instead of the direct sums.
+    paired: Option<PairedSignals>,
+}
+
+/// [`RealDft`] through [`LaneFft`]: signals `r` and `r + 8` of a group of sixteen as the real and
+/// imaginary parts of one complex signal, separated afterwards by the conjugate symmetry of real
+/// spectra (as [`PairedRows`]). The scale filter's 51 points are 3·17: a third of the direct
+/// sums' operations.
+#[derive(Debug, Clone)]
+struct PairedSignals {
+    fft: LaneFft,
+    re: Vec<Lanes>,
+    im: Vec<Lanes>,
 }
 
 impl RealDft {
@@ -62,12 +77,21 @@ impl RealDft {
                 sin.push(sn);
             }
         }
+        let paired = (n >= 2)
+            .then(|| LaneFft::new(n))
+            .flatten()
+            .map(|fft| PairedSignals {
+                fft,
+                re: vec![[0.0; LANES]; n],
+                im: vec![[0.0; LANES]; n],
+            });
         RealDft {
             n,
             cos,
             sin,
             sums: vec![[0.0; DFT_LANES]; half],
             diffs: vec![[0.0; DFT_LANES]; half],
+            paired,
         }
     }
 
@@ -104,6 +128,10 @@ impl RealDft {
 
     #[inline(always)]
     fn forward_columns_body(&mut self, x: &[f32], rows: usize, stride: usize, out: &mut [C32]) {
+        if let Some(p) = self.paired.as_mut() {
+            p.forward_columns(x, rows, stride, out);
+            return;
+        }
         const L: usize = DFT_LANES;
         let n = self.n;
         let half = n.saturating_sub(1) / 2;
@@ -396,6 +424,43 @@ impl Sym<'_> {
             yim[k] = std::array::from_fn(|l| a_im[l] + ib_im[l]);
             yre[m - k] = std::array::from_fn(|l| a_re[l] - ib_re[l]);
             yim[m - k] = std::array::from_fn(|l| a_im[l] - ib_im[l]);
+        }
+    }
+}
+
+impl PairedSignals {
+    /// [`RealDft::forward_columns`] (called inside its AVX2 or baseline copy).
+    #[inline(always)]
+    fn forward_columns(&mut self, x: &[f32], rows: usize, stride: usize, out: &mut [C32]) {
+        const L: usize = LANES;
+        let n = self.re.len();
+        let (re, im) = (&mut self.re[..], &mut self.im[..]);
+        for r0 in (0..rows).step_by(2 * L) {
+            // Lane l: signal r0 + l (real part) and r0 + 8 + l (imaginary part), or zeros.
+            let (na, nb) = (L.min(rows - r0), L.min(rows.saturating_sub(r0 + L)));
+            for (s, (zr, zi)) in re.iter_mut().zip(im.iter_mut()).enumerate() {
+                let row = &x[s * stride..s * stride + rows];
+                *zr = [0.0; L];
+                *zi = [0.0; L];
+                zr[..na].copy_from_slice(&row[r0..r0 + na]);
+                if nb > 0 {
+                    zi[..nb].copy_from_slice(&row[r0 + L..r0 + L + nb]);
+                }
+            }
+            self.fft.forward(re, im);
+            // A_k = (Z_k + conj Z_{n−k})/2, B_k = −i·(Z_k − conj Z_{n−k})/2.
+            for k in 0..=n / 2 {
+                let kk = if k == 0 { 0 } else { n - k };
+                let (zr, zi, cr, ci) = (re[k], im[k], re[kk], im[kk]);
+                let bins = &mut out[k * stride..k * stride + rows];
+                for l in 0..na {
+                    bins[r0 + l] = C32::new((zr[l] + cr[l]) * 0.5, (zi[l] - ci[l]) * 0.5);
+                }
+                for l in 0..nb {
+                    // (nb > 0 only when r0 + L < rows.)
+                    bins[r0 + L + l] = C32::new((zi[l] + ci[l]) * 0.5, (cr[l] - zr[l]) * 0.5);
+                }
+            }
         }
     }
 }
