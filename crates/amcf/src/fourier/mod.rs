@@ -465,12 +465,13 @@ impl PairedSignals {
     }
 }
 
-/// The row transforms for odd row lengths `w`: realfft transforms an odd-length real row as a
-/// complex FFT of the whole row, so two real rows `x_a`, `x_b` go through one complex transform
-/// `z = x_a + i·x_b` ([`LaneFft`], eight row pairs per group of SIMD lanes) and are separated by
-/// the conjugate symmetry of real signals' spectra: `A_k = (Z_k + conj Z_{w−k})/2`,
-/// `B_k = −i·(Z_k − conj Z_{w−k})/2`. The inverse packs `A + i·B` likewise. The values are those
-/// of a mathematically equal sum, not bit for bit realfft's (about 1e-7 relative).
+/// The row transforms: two real rows `x_a`, `x_b` through one complex transform
+/// `z = x_a + i·x_b` ([`LaneFft`], eight row pairs per group of SIMD lanes), separated by the
+/// conjugate symmetry of real signals' spectra: `A_k = (Z_k + conj Z_{w−k})/2`,
+/// `B_k = −i·(Z_k − conj Z_{w−k})/2`. The inverse packs `A + i·B` likewise. realfft transforms an
+/// odd-length real row as a complex FFT of the whole row, so odd rows cost half; even rows cost
+/// what realfft's half-length transform does, but in lanes. The values are those of a
+/// mathematically equal sum, not bit for bit realfft's (about 1e-7 relative).
 #[derive(Debug, Clone)]
 struct PairedRows {
     fft: LaneFft,
@@ -479,9 +480,9 @@ struct PairedRows {
 }
 
 impl PairedRows {
-    /// For odd `w ≥ 3` whose prime factors [`LaneFft`] takes, else `None`.
+    /// For `w ≥ 2` whose prime factors [`LaneFft`] takes, else `None`.
     fn new(w: usize) -> Option<Self> {
-        if w % 2 == 0 || w < 3 {
+        if w < 2 {
             return None;
         }
         Some(PairedRows {
@@ -581,7 +582,7 @@ impl PairedRows {
         for r0 in (0..h).step_by(2 * LANES) {
             // Z = A + i·B with both halves of the row spectra: Z_k = A_k + i·B_k and, for the
             // mirrored bins, Z_{w−k} = conj A_k + i·conj B_k. Taking the real part of the full
-            // inverse drops the imaginary part of each row's DC (w is odd: no Nyquist bin).
+            // inverse drops the imaginary parts of each row's DC and (even w) Nyquist bins.
             for k in 0..wc {
                 let col = &work[k * h..(k + 1) * h];
                 let mut q = [[0.0f32; LANES]; 4];
@@ -602,13 +603,13 @@ impl PairedRows {
                     }
                 }
                 let [are, mut aim, bre, mut bim] = q;
-                if k == 0 {
+                if k == 0 || 2 * k == w {
                     aim = [0.0; LANES];
                     bim = [0.0; LANES];
                 }
                 lre[k] = std::array::from_fn(|l| are[l] - bim[l]);
                 lim[k] = std::array::from_fn(|l| aim[l] + bre[l]);
-                if k != 0 {
+                if k != 0 && 2 * k != w {
                     lre[w - k] = std::array::from_fn(|l| are[l] + bim[l]);
                     lim[w - k] = std::array::from_fn(|l| bre[l] - aim[l]);
                 }
@@ -909,17 +910,16 @@ impl Fft2 {
             scratch: vec![C32::default(); scratch_len],
             prime_rows: None,
             odd_columns: OddColumns::new(h),
-            paired_rows: PairedRows::new(w),
+            paired_rows: None,
         };
+        // Even rows 2N with N a prime from 7 to 31: PrimeRows (measured cheaper there: 36×38
+        // 31.2 vs 31.6 M instructions per frame); all other rows in pairs when LaneFft takes w.
         let primes = [7, 11, 13, 17, 19, 23, 29, 31];
         let n = w / 2;
-        if f.paired_rows.is_none()
-            && w % 2 == 0
-            && primes.contains(&n)
-            && h >= 4
-            && f.rows_agree(PrimeRows::new(w, n))
-        {
+        if w % 2 == 0 && primes.contains(&n) && h >= 4 && f.rows_agree(PrimeRows::new(w, n)) {
             f.prime_rows = Some(PrimeRows::new(w, n));
+        } else {
+            f.paired_rows = PairedRows::new(w);
         }
         f
     }
@@ -1198,11 +1198,12 @@ mod tests {
     }
 
     #[test]
-    fn paired_rows_take_odd_widths_and_match_the_definition() {
-        // Odd widths: row pairs in lanes, with full and partial groups of 16 rows, an odd row
-        // count (the last row has no partner), and widths with radices 3, 5, 7 and primes up
-        // to 61. Width 67 (a prime above 61) and width 1 fall back to realfft.
-        for (h, w) in [
+    fn paired_rows_match_the_definition() {
+        // Row pairs in lanes, with full and partial groups of 16 rows, an odd row count (the
+        // last row has no partner), odd widths with radices 3, 5, 7 and primes up to 61, even
+        // widths (with a Nyquist bin) other than 2N for a prime N in 7..=31 (PrimeRows takes
+        // those: 38 here). Widths 67 (a prime above 61), 134 and 1 fall back to realfft.
+        let sizes = [
             (44, 31),
             (1, 3),
             (2, 9),
@@ -1210,13 +1211,19 @@ mod tests {
             (33, 43),
             (16, 47),
             (15, 35),
-            (9, 67),
-            (4, 1),
-        ] {
+            (46, 30),
+            (12, 28),
+            (5, 40),
+            (3, 2),
+            (9, 4),
+        ];
+        let others = [(9, 67), (5, 134), (4, 1), (36, 38)];
+        for (h, w) in sizes.into_iter().chain(others) {
+            let paired = sizes.contains(&(h, w));
             let x = plane(h, w);
             let mut f = Fft2::new([h, w]);
-            assert_eq!(f.paired_rows.is_some(), w != 67 && w != 1, "{h}x{w}");
-            assert!(f.prime_rows.is_none(), "{h}x{w}");
+            assert_eq!(f.paired_rows.is_some(), paired, "{h}x{w}");
+            assert_eq!(f.prime_rows.is_some(), w == 38, "{h}x{w}");
             let mut s = vec![C32::default(); f.spectrum_len()];
             f.forward(&x, &mut s);
             for k in 0..h {
