@@ -49,6 +49,9 @@ pub struct ColourModel {
     /// Mask-weighted counts per bin of the frame being learned.
     fg_count: Vec<u64>,
     bg_count: Vec<u64>,
+    /// The bins the patch's pixels fall in (each once), and a flag per bin for "in `touched`".
+    touched: Vec<u32>,
+    visited: Vec<bool>,
     /// `(bg_area, fg_area, target_sz, patch size)` the masks were last built for: they depend
     /// on nothing else, so they are rebuilt only when one of these changes.
     masks_for: Option<[[usize; 2]; 4]>,
@@ -72,6 +75,8 @@ impl ColourModel {
             bg_mask: ImageBuf::default(),
             fg_count: vec![0; HIST_LEN],
             bg_count: vec![0; HIST_LEN],
+            touched: Vec::with_capacity(HIST_LEN),
+            visited: vec![false; HIST_LEN],
             masks_for: None,
         }
     }
@@ -157,15 +162,39 @@ impl ColourModel {
         // The counts are all zero here: `blend` clears each one as it reads it.
         let (mut fg_sum, mut bg_sum) = (0u64, 0u64);
         let masks = fg_mask.data.iter().zip(&bg_mask.data);
+        self.touched.clear();
         for ([r, g, b], (&mf, &mb)) in rgb_pixels(patch).zip(masks) {
             let bin = hist_index(r, g, b);
+            if !self.visited[bin] {
+                self.visited[bin] = true;
+                // HIST_LEN = 2^15 bins: the index fits.
+                self.touched.push(bin as u32);
+            }
             self.fg_count[bin] += u64::from(mf);
             self.bg_count[bin] += u64::from(mb);
             fg_sum += u64::from(mf);
             bg_sum += u64::from(mb);
         }
-        blend(&mut self.fg, &mut self.fg_count, fg_sum, rate);
-        blend(&mut self.bg, &mut self.bg_count, bg_sum, rate);
+        let touched = &self.touched;
+        blend(
+            &mut self.fg,
+            &mut self.fg_count,
+            touched,
+            &self.visited,
+            fg_sum,
+            rate,
+        );
+        blend(
+            &mut self.bg,
+            &mut self.bg_count,
+            touched,
+            &self.visited,
+            bg_sum,
+            rate,
+        );
+        for &bin in touched {
+            self.visited[bin as usize] = false;
+        }
     }
 
     /// Per-pixel likelihood P = fg/(fg+bg) on `patch` (row-major h*w, 0/0 -> 0) into `out`.
@@ -250,22 +279,74 @@ fn build_masks(
 
 /// `hist = new` (rate `None`) or `hist = (1 - rate) hist + rate new` (§13), with `new = count/sum`;
 /// every count is reset to 0 for the next frame (which saves clearing them separately).
-fn blend(hist: &mut [f32], count: &mut [u64], sum: u64, rate: Option<f32>) {
-    for (h, c) in hist.iter_mut().zip(count) {
-        let c = std::mem::take(c);
+fn blend(
+    hist: &mut [f32],
+    count: &mut [u64],
+    touched: &[u32],
+    visited: &[bool],
+    sum: u64,
+    rate: Option<f32>,
+) {
+    // The value of bin `h` for a count `c` (each bin gets exactly this, in f64).
+    let value = |h: f32, c: u64| {
         // 0/sum is +0.0: an empty bin needs no division.
         let new = if sum > 0 && c > 0 {
             c as f64 / sum as f64
         } else {
             0.0
         };
-        *h = match rate {
+        match rate {
             None => new as f32,
             Some(lr) => {
                 let lr = f64::from(lr);
-                ((1.0 - lr) * f64::from(*h) + lr * new) as f32
+                ((1.0 - lr) * f64::from(h) + lr * new) as f32
             }
-        };
+        }
+    };
+    // The bins the pixels fell in, with their counts (cleared as they are read)...
+    for &bin in touched {
+        let bin = bin as usize;
+        hist[bin] = value(hist[bin], std::mem::take(&mut count[bin]));
+    }
+    // ... and every other bin with a count of 0: the same formula with `new = 0`, in a loop
+    // without divisions that vectorises.
+    decay_untouched(hist, visited, rate);
+}
+
+/// `hist[i] = value(hist[i], 0)` of [`blend`] for the bins not `visited`.
+fn decay_untouched(hist: &mut [f32], visited: &[bool], rate: Option<f32>) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::simd::use_avx2() {
+        // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
+        return unsafe { decay_untouched_avx2(hist, visited, rate) };
+    }
+    decay_untouched_body(hist, visited, rate);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn decay_untouched_avx2(hist: &mut [f32], visited: &[bool], rate: Option<f32>) {
+    decay_untouched_body(hist, visited, rate);
+}
+
+#[inline(always)]
+fn decay_untouched_body(hist: &mut [f32], visited: &[bool], rate: Option<f32>) {
+    match rate {
+        None => {
+            for (h, &v) in hist.iter_mut().zip(visited) {
+                if !v {
+                    *h = 0.0;
+                }
+            }
+        }
+        Some(lr) => {
+            let lr = f64::from(lr);
+            let (keep, zero) = (1.0 - lr, lr * 0.0);
+            for (h, &v) in hist.iter_mut().zip(visited) {
+                let decayed = (keep * f64::from(*h) + zero) as f32;
+                *h = if v { *h } else { decayed };
+            }
+        }
     }
 }
 
