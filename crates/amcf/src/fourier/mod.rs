@@ -60,7 +60,20 @@ struct PairedSignals {
 impl RealDft {
     /// The tables of length `n` (angles in f64, rounded to f32).
     pub fn new(n: usize) -> Self {
-        let half = n.saturating_sub(1) / 2;
+        let paired = (n >= 2)
+            .then(|| LaneFft::new(n))
+            .flatten()
+            .map(|fft| PairedSignals {
+                fft,
+                re: vec![[0.0; LANES]; n],
+                im: vec![[0.0; LANES]; n],
+            });
+        // The direct sums' tables, only when they are used.
+        let half = if paired.is_some() {
+            0
+        } else {
+            n.saturating_sub(1) / 2
+        };
         let mut cos = Vec::with_capacity((n / 2 + 1) * half);
         let mut sin = Vec::with_capacity((n / 2 + 1) * half);
         for k in 0..=n / 2 {
@@ -77,14 +90,6 @@ impl RealDft {
                 sin.push(sn);
             }
         }
-        let paired = (n >= 2)
-            .then(|| LaneFft::new(n))
-            .flatten()
-            .map(|fft| PairedSignals {
-                fft,
-                re: vec![[0.0; LANES]; n],
-                im: vec![[0.0; LANES]; n],
-            });
         RealDft {
             n,
             cos,
@@ -714,19 +719,15 @@ pub struct Fft2 {
 /// SIMD lane: every lane performs the same float operations in the same order, so each output
 /// is bit for bit realfft's. [`Fft2::new`] uses it only after checking exactly that on test rows.
 ///
-/// - Odd row length `w = N`: a complex FFT of `(x, 0)`, the first `N/2 + 1` outputs, the DC's
-///   imaginary part set to 0.
-/// - Even row length `w = 2N`: a complex FFT of `z_k = (x_2k, x_2k+1)`, then realfft's
-///   post-processing with its twiddles `0.5·e^{−2πik/w}`.
+/// Row length `w = 2N`: a complex FFT of `z_k = (x_2k, x_2k+1)`, then realfft's post-processing
+/// with its twiddles `0.5·e^{−2πik/w}`. (Odd rows go through [`PairedRows`].)
 struct PrimeRows {
-    /// Row length `w`.
-    w: usize,
-    /// Butterfly length `N` (prime).
+    /// Butterfly length `N` (prime); rows are `2N` long.
     n: usize,
     /// Per output `j` and term `k` (both `1..=N/2`, row-major): the twiddle `cos` and the
     /// signed twiddle `sin`, as rustfft folds index `j·k mod N`, in all lanes.
     coef: Vec<[F32x4; 2]>,
-    /// Even rows: realfft's post-processing twiddles `(re, im)`, in all lanes.
+    /// realfft's post-processing twiddles `(re, im)`, in all lanes.
     post: Vec<[F32x4; 2]>,
     /// Per term `k`: sums and differences `x_k ± x_{N−k}` (re, im, re, im).
     terms: Vec<[F32x4; 4]>,
@@ -739,10 +740,10 @@ struct PrimeRows {
 }
 
 impl PrimeRows {
-    /// Tables for row length `w` and butterfly length `n` (`w = n` or `w = 2n`, `n` odd, at
-    /// least 5); twiddles computed as rustfft's and realfft's `compute_twiddle` do (f64 angles,
+    /// Tables for butterfly length `n` (odd, at least 5) and rows of `w = 2n`; twiddles computed as rustfft's and realfft's `compute_twiddle` do (f64 angles,
     /// rounded to f32).
-    fn new(w: usize, n: usize) -> Self {
+    fn new(n: usize) -> Self {
+        let w = 2 * n;
         let twiddle = |i: usize, len: usize| {
             let constant = -2f64 * std::f64::consts::PI / len as f64;
             let angle = constant * i as f64;
@@ -759,20 +760,15 @@ impl PrimeRows {
                 coef.push([F32x4::splat(tw[i].0), F32x4::splat(sin)]);
             }
         }
-        let post = if w == 2 * n {
-            let count = if w % 4 == 0 { w / 4 } else { w / 4 + 1 };
-            (1..count)
-                .map(|i| {
-                    let (re, im) = twiddle(i, w);
-                    [F32x4::splat(re * 0.5), F32x4::splat(im * 0.5)]
-                })
-                .collect()
-        } else {
-            Vec::new()
-        };
+        let count = if w % 4 == 0 { w / 4 } else { w / 4 + 1 };
+        let post = (1..count)
+            .map(|i| {
+                let (re, im) = twiddle(i, w);
+                [F32x4::splat(re * 0.5), F32x4::splat(im * 0.5)]
+            })
+            .collect();
         let z = || vec![F32x4::zero(); n];
         PrimeRows {
-            w,
             n,
             coef,
             post,
@@ -835,18 +831,6 @@ impl PrimeRows {
                 out[c * h + r0 + l] = C32::new(re[l], im[l]);
             }
         };
-        if self.w == n {
-            for k in 0..n {
-                self.xr[k] = lanes(k);
-                self.xi[k] = F32x4::zero();
-            }
-            self.butterfly();
-            put(0, self.yr[0], F32x4::zero());
-            for j in 1..=n / 2 {
-                put(j, self.yr[j], self.yi[j]);
-            }
-            return;
-        }
         for k in 0..n {
             self.xr[k] = lanes(2 * k);
             self.xi[k] = lanes(2 * k + 1);
@@ -916,8 +900,8 @@ impl Fft2 {
         // 31.2 vs 31.6 M instructions per frame); all other rows in pairs when LaneFft takes w.
         let primes = [7, 11, 13, 17, 19, 23, 29, 31];
         let n = w / 2;
-        if w % 2 == 0 && primes.contains(&n) && h >= 4 && f.rows_agree(PrimeRows::new(w, n)) {
-            f.prime_rows = Some(PrimeRows::new(w, n));
+        if w % 2 == 0 && primes.contains(&n) && h >= 4 && f.rows_agree(PrimeRows::new(n)) {
+            f.prime_rows = Some(PrimeRows::new(n));
         } else {
             f.paired_rows = PairedRows::new(w);
         }
@@ -1262,7 +1246,8 @@ mod tests {
         );
         // The scale filter's 51 points (odd) and an even length, 21 signals stored column-wise
         // in a stride of 24 (two whole groups of 8 lanes and a partial one), against the f64 sum.
-        for n in [51usize, 50, 1, 2] {
+        // 51, 50 and 2 through the paired FFT; 1 and 67 (a prime above 61) through the direct sums.
+        for n in [51usize, 50, 1, 2, 67] {
             let (rows, stride) = (21, 24);
             let x: Vec<f32> = (0..n * stride)
                 .map(|i| ((i * 37 % 101) as f32 - 50.0) / 7.0)
