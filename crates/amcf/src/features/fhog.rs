@@ -565,6 +565,130 @@ fn histogram_column<const LO: bool, const HI: bool>(
     }
 }
 
+/// The soft binning's split of one pixel column between cell columns `left` (weight `1 − xd`)
+/// and `right` (weight `xd`), as [`Split`] for rows.
+#[derive(Debug, Clone, Copy, Default)]
+struct ColSplit {
+    xd: f32,
+    one_minus_xd: f32,
+    left: usize,
+    right: usize,
+    has_left: bool,
+    has_right: bool,
+}
+
+/// Adds the rows `y0..y1` of column `l` of a strip (all of them reaching both cell rows, the
+/// column both cell columns) to the histogram from the strip's weights and indices
+/// ([`strip_weights_avx2`]), in the order of [`histogram_column`].
+///
+/// # Safety
+/// Every index of the rows `y0..y1` in `idx` must be `bin·nb + off` with `bin < 18` and
+/// `off ≤ max_off` (as [`strip_weights_avx2`] writes them for rows whose `top` and `bottom` are
+/// at most `max_off`).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn scatter_strip_column(
+    hist: &mut [f32],
+    (wts, idx): (&[f32], &[i32]),
+    l: usize,
+    (y0, y1): (usize, usize),
+    col: ColSplit,
+    [nb, max_off]: [usize; 2],
+) {
+    let (left, right) = (col.left, col.right);
+    // Each index is `bin·nb + top` (or bottom) with the bin clamped to 17 and the offset at most
+    // `max_off`, plus a cell column at most `right`: below 18·nb when this holds.
+    assert!(l < 8 && hist.len() == N_BINS * nb && max_off + left.max(right) < nb);
+    for (w, i) in wts[32 * y0..32 * y1]
+        .chunks_exact(32)
+        .zip(idx[16 * y0..16 * y1].chunks_exact(16))
+    {
+        let (top, bottom) = (i[l] as usize, i[8 + l] as usize);
+        // SAFETY: below 17·nb + max_off + right < 18·nb = hist.len() (this function's contract
+        // and the assertion above).
+        unsafe {
+            *hist.get_unchecked_mut(top + left) += w[l];
+            *hist.get_unchecked_mut(bottom + left) += w[8 + l];
+            *hist.get_unchecked_mut(top + right) += w[16 + l];
+            *hist.get_unchecked_mut(bottom + right) += w[24 + l];
+        }
+    }
+}
+
+/// The four weights `w·M` and the two row indices `bin·nb + top`, `bin·nb + bottom` of the
+/// pixels in columns `x0 .. x0 + 8` of every row (one column per AVX2 lane), with
+/// [`histogram_column`]'s float operations in its order (no FMA): `wts` gets, per row, the
+/// top-left, bottom-left, top-right and bottom-right weights of the eight columns, `idx` the
+/// top and bottom indices. The columns' cells are `cols` (eight of them); `soa` has every row.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn strip_weights_avx2(
+    (mag, bins): (&[f32], &[u8]),
+    [w, x0, nb]: [usize; 3],
+    soa: RowsSoa<'_>,
+    cols: &[ColSplit],
+    norm: f32,
+    wts: &mut Vec<f32>,
+    idx: &mut Vec<i32>,
+) {
+    use std::arch::x86_64::*;
+    let n = soa.d.len();
+    assert!(cols.len() == 8 && x0 + 8 <= w && soa.top.len() == n && soa.bottom.len() == n);
+    assert!(n == 0 || ((n - 1) * w + x0 + 8 <= mag.len() && (n - 1) * w + x0 + 8 <= bins.len()));
+    wts.resize(32 * n, 0.0);
+    idx.resize(16 * n, 0);
+    let xd: [f32; 8] = std::array::from_fn(|l| cols[l].xd);
+    let omxd: [f32; 8] = std::array::from_fn(|l| cols[l].one_minus_xd);
+    // SAFETY (all intrinsics): the CPU supports AVX2 (this function's contract); row y's loads
+    // read pixels x0 .. x0 + 8 of it (inside `mag` and `bins`, asserted above) and its stores
+    // write values 32y .. 32y + 32 of `wts` and 16y .. 16y + 16 of `idx` (resized above).
+    unsafe {
+        let (xd_v, omxd_v) = (_mm256_loadu_ps(xd.as_ptr()), _mm256_loadu_ps(omxd.as_ptr()));
+        let (norm_v, nb_v, last_bin) = (
+            _mm256_set1_ps(norm),
+            _mm256_set1_epi32(nb as i32),
+            _mm256_set1_epi32(N_BINS as i32 - 1),
+        );
+        for y in 0..n {
+            let p = y * w + x0;
+            let m = _mm256_mul_ps(_mm256_loadu_ps(mag.as_ptr().add(p)), norm_v);
+            let b = _mm256_cvtepu8_epi32(_mm_loadl_epi64(bins.as_ptr().add(p).cast()));
+            // (Bins are below 18 by construction; the clamp keeps every index in the grid.)
+            let base = _mm256_mullo_epi32(_mm256_min_epi32(b, last_bin), nb_v);
+            let yd = _mm256_set1_ps(soa.d[y]);
+            let xyd = _mm256_mul_ps(xd_v, yd);
+            let w4 = [
+                _mm256_mul_ps(_mm256_add_ps(_mm256_sub_ps(omxd_v, yd), xyd), m),
+                _mm256_mul_ps(_mm256_sub_ps(yd, xyd), m),
+                _mm256_mul_ps(_mm256_sub_ps(xd_v, xyd), m),
+                _mm256_mul_ps(xyd, m),
+            ];
+            for (k, v) in w4.iter().enumerate() {
+                _mm256_storeu_ps(wts.as_mut_ptr().add(32 * y + 8 * k), *v);
+            }
+            let i2 = [
+                _mm256_add_epi32(base, _mm256_set1_epi32(soa.top[y])),
+                _mm256_add_epi32(base, _mm256_set1_epi32(soa.bottom[y])),
+            ];
+            for (k, v) in i2.iter().enumerate() {
+                _mm256_storeu_si256(idx.as_mut_ptr().add(16 * y + 8 * k).cast(), *v);
+            }
+        }
+    }
+}
+
+/// The rows' `d`, `top` and `bottom` (of their [`Split`]s) as separate arrays.
+#[derive(Debug, Clone, Copy)]
+struct RowsSoa<'a> {
+    d: &'a [f32],
+    top: &'a [i32],
+    bottom: &'a [i32],
+}
+
 /// Reusable scratch (magnitude, orientation, histogram, normaliser buffers); the acos table is
 /// built once per process.
 #[derive(Debug, Default)]
@@ -579,6 +703,15 @@ pub struct Fhog {
     planes: Vec<f32>,
     /// Row splits of the soft binning, one per used pixel row.
     rows: Vec<Split>,
+    /// `d`, `top` and `bottom` of `rows` as separate arrays, for the AVX2 histogram's loads.
+    row_d: Vec<f32>,
+    row_top: Vec<i32>,
+    row_bottom: Vec<i32>,
+    /// Column splits of the soft binning, one per used pixel column.
+    cols: Vec<ColSplit>,
+    /// Weights and indices of one strip of eight columns ([`strip_weights_avx2`]).
+    strip_wts: Vec<f32>,
+    strip_idx: Vec<i32>,
     /// Contrast-sensitive histogram, planar `[18][hb][wb]`.
     hist: Vec<f32>,
     /// Contrast-insensitive histogram, planar `[9][hb][wb]`.
@@ -654,7 +787,11 @@ impl Fhog {
             return (0, 0);
         }
         self.gradient_bins(img);
-        self.histogram(img.width, cell, hb, wb);
+        #[cfg(target_arch = "x86_64")]
+        let strips = crate::simd::use_avx2();
+        #[cfg(not(target_arch = "x86_64"))]
+        let strips = false;
+        self.histogram(img.width, cell, hb, wb, strips);
         self.normalise(hb, wb, cell, n_channels.min(FHOG_CHANNELS), out);
         (hb, wb)
     }
@@ -671,7 +808,7 @@ impl Fhog {
         let table = bin_table();
         let half = table.len() / 2;
         let bin = |idx: usize, neg: bool| table[idx + if neg { half } else { 0 }];
-        let (mag, bins, gx) = (&mut self.mag, &mut self.bins, &mut self.gx_row);
+        let (mag, bins, gx) = (&mut self.mag[..], &mut self.bins[..h * w], &mut self.gx_row);
         #[cfg(target_arch = "x86_64")]
         if img.channels == 3 && w >= AVX2_MIN_WIDTH && crate::simd::use_avx2() {
             // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
@@ -686,9 +823,13 @@ impl Fhog {
     }
 
     /// Contrast-sensitive histogram of `self.mag`/`self.bins` (image width `w`) into `self.hist`,
-    /// including the 8/7 border scaling (`gradHist` with softBin −1).
+    /// including the 8/7 border scaling (`gradHist` with softBin −1). With `strips` (which needs
+    /// AVX2), interior columns go eight at a time through [`strip_weights_avx2`]; the sums are
+    /// the same either way.
     #[inline(always)]
-    fn histogram(&mut self, w: usize, cell: usize, hb: usize, wb: usize) {
+    fn histogram(&mut self, w: usize, cell: usize, hb: usize, wb: usize, strips: bool) {
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = strips;
         let nb = hb * wb;
         let (h0, w0) = (hb * cell, wb * cell);
         self.hist.clear();
@@ -731,6 +872,24 @@ impl Fhog {
                 });
             }
             let rows = &self.rows[..];
+            #[cfg(target_arch = "x86_64")]
+            {
+                self.row_d.clear();
+                self.row_d.extend(rows.iter().map(|r| r.d));
+                self.row_top.clear();
+                self.row_top.extend(rows.iter().map(|r| r.top as i32));
+                self.row_bottom.clear();
+                self.row_bottom.extend(rows.iter().map(|r| r.bottom as i32));
+            }
+            #[cfg(target_arch = "x86_64")]
+            let (soa, avx2) = (
+                RowsSoa {
+                    d: &self.row_d[..],
+                    top: &self.row_top[..],
+                    bottom: &self.row_bottom[..],
+                },
+                strips,
+            );
             // Runs of rows with equal flags (leading, interior, trailing), each walked by a
             // copy of the loop body without the row tests.
             let mut runs = [(0usize, 0usize, false, false); 8];
@@ -752,18 +911,43 @@ impl Fhog {
             }
             let runs = &runs[..n_runs];
             let one_run_per_row = n_runs == 0;
+            // Column splits, with `xb` accumulated in f32 as in the reference.
+            self.cols.clear();
             let mut xb = init;
-            for x in 0..w0 {
+            for _ in 0..w0 {
                 let has_left = xb >= 0.0;
                 let xl: isize = if has_left { xb as isize } else { -1 };
                 let has_right = xl < wb as isize - 1;
                 let xd = xb - xl as f32;
                 xb += s_inv;
-                let has_left = has_left && xl >= 0 && xl < wb as isize;
-                let has_right = has_right && xl + 1 >= 0;
-                let left = xl.max(0) as usize;
-                let right = (xl + 1).max(0) as usize;
-                let col = (xd, 1.0 - xd, left, right, has_left, has_right);
+                self.cols.push(ColSplit {
+                    xd,
+                    one_minus_xd: 1.0 - xd,
+                    left: xl.max(0) as usize,
+                    right: (xl + 1).max(0) as usize,
+                    has_left: has_left && xl >= 0 && xl < wb as isize,
+                    has_right: has_right && xl + 1 >= 0,
+                });
+            }
+            let cols = &self.cols[..];
+            #[cfg(target_arch = "x86_64")]
+            let max_off = rows
+                .iter()
+                .filter(|r| r.has_lo && r.has_hi)
+                .map(|r| r.top.max(r.bottom))
+                .max()
+                .unwrap_or(0);
+            // One column's rows, run by run, in row order.
+            let scalar_column = |hist: &mut [f32], x: usize| {
+                let c = cols[x];
+                let col = (
+                    c.xd,
+                    c.one_minus_xd,
+                    c.left,
+                    c.right,
+                    c.has_left,
+                    c.has_right,
+                );
                 let row_runs = rows
                     .iter()
                     .enumerate()
@@ -784,6 +968,68 @@ impl Fhog {
                         (false, false) => {}
                     }
                 }
+            };
+            let mut x = 0;
+            while x < w0 {
+                // Eight columns that reach both of their cell columns: their weights in AVX2
+                // lanes first, then each column's pixels in the scalar order.
+                #[cfg(target_arch = "x86_64")]
+                if avx2
+                    && !one_run_per_row
+                    && x + 8 <= w0
+                    && cols[x..x + 8].iter().all(|c| c.has_left && c.has_right)
+                {
+                    let (wts, idx) = (&mut self.strip_wts, &mut self.strip_idx);
+                    // SAFETY: the CPU supports AVX2 (checked by `use_avx2`).
+                    unsafe {
+                        strip_weights_avx2(
+                            (mag, bins),
+                            [w, x, nb],
+                            soa,
+                            &cols[x..x + 8],
+                            norm,
+                            wts,
+                            idx,
+                        )
+                    };
+                    let strip = (&wts[..], &idx[..]);
+                    for l in 0..8 {
+                        for &(y0, y1, lo, hi) in runs {
+                            let c = cols[x + l];
+                            if lo && hi {
+                                let bounds = [nb, max_off];
+                                // SAFETY: these rows reach both cell rows, so their offsets are
+                                // at most `max_off`; the strip's bins are clamped to 17.
+                                unsafe {
+                                    scatter_strip_column(hist, strip, l, (y0, y1), c, bounds)
+                                };
+                            } else {
+                                let col = (
+                                    c.xd,
+                                    c.one_minus_xd,
+                                    c.left,
+                                    c.right,
+                                    c.has_left,
+                                    c.has_right,
+                                );
+                                let (rs, geo) = (&rows[y0..y1], [y0, x + l, w, nb]);
+                                match (lo, hi) {
+                                    (true, false) => histogram_column::<true, false>(
+                                        hist, mag, bins, rs, geo, norm, col,
+                                    ),
+                                    (false, true) => histogram_column::<false, true>(
+                                        hist, mag, bins, rs, geo, norm, col,
+                                    ),
+                                    _ => {}
+                                }
+                            }
+                        }
+                    }
+                    x += 8;
+                    continue;
+                }
+                scalar_column(hist, x);
+                x += 1;
             }
         }
 
@@ -927,23 +1173,31 @@ impl Fhog {
         // Channels 27–30: texture, per normaliser the sum over the 18 sensitive bins of
         // 0.2357·min(v·N, 0.2); channel 31 stays zero.
         if n_channels > N_BINS + N_ORIENTS {
+            // Each cell's sum runs over the bins in order from 0, as before; eight cells per
+            // lane group, the sum held in registers.
             let tex = &mut out[(N_BINS + N_ORIENTS) * nb..];
             let n_tex = (n_channels - N_BINS - N_ORIENTS).min(4);
-            for src in hist.chunks_exact(nb) {
-                for (t, n) in n4.iter().enumerate().take(n_tex) {
-                    let t_plane = &mut tex[t * nb..][..nb];
-                    for ((tp, v), n) in t_plane[..whole]
-                        .chunks_exact_mut(L)
-                        .zip(src[..whole].chunks_exact(L))
-                        .zip(n[..whole].chunks_exact(L))
-                    {
+            for (t_plane, n) in tex.chunks_exact_mut(nb).zip(n4).take(n_tex) {
+                for (tp, i) in t_plane[..whole]
+                    .chunks_exact_mut(L)
+                    .zip((0..whole).step_by(L))
+                {
+                    let n = &n[i..i + L];
+                    let mut acc = [0.0f32; L];
+                    for src in hist.chunks_exact(nb) {
+                        let v = &src[i..i + L];
                         for l in 0..L {
-                            tp[l] += clip(v[l] * n[l]) * TEXTURE_WEIGHT;
+                            acc[l] += clip(v[l] * n[l]) * TEXTURE_WEIGHT;
                         }
                     }
-                    for i in whole..nb {
-                        t_plane[i] += (src[i] * n[i]).min(CLIP) * TEXTURE_WEIGHT;
+                    tp.copy_from_slice(&acc);
+                }
+                for i in whole..nb {
+                    let mut acc = 0.0f32;
+                    for src in hist.chunks_exact(nb) {
+                        acc += (src[i] * n[i]).min(CLIP) * TEXTURE_WEIGHT;
                     }
+                    t_plane[i] = acc;
                 }
             }
         }
@@ -1399,6 +1653,57 @@ mod tests {
     /// The AVX2 gradient against the scalar `gradient_rows`, bit for bit, on noise, flat areas,
     /// saturated edges and every width around the 8-pixel groups (and heights 1 to 3).
     #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn strip_histogram_equals_the_column_code() {
+        if !std::is_x86_feature_detected!("avx2") {
+            eprintln!("skipped: this CPU has no AVX2");
+            return;
+        }
+        let mut seed = 777u32;
+        let mut next = move || {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (seed >> 24) as u8
+        };
+        // Grids with no strip, one, a partial one and many; smooth areas (runs of equal bins
+        // down a column) and noise.
+        for (h, w) in [
+            (32, 15),
+            (41, 12),
+            (17, 40),
+            (64, 43),
+            (112, 200),
+            (9, 70),
+            (200, 33),
+        ] {
+            let data: Vec<u8> = (0..h * w * 3)
+                .map(|i| {
+                    let (p, c) = (i / 3, i % 3);
+                    let (x, y) = (p % w, p / w);
+                    if (x / 9 + y / 7) % 2 == 0 {
+                        next()
+                    } else {
+                        (x * (2 + c) + y * 3) as u8
+                    }
+                })
+                .collect();
+            let img = ImageBuf {
+                width: w,
+                height: h,
+                channels: 3,
+                data,
+            };
+            let (hb, wb) = (h / 4, w / 4);
+            let mut f = Fhog::new();
+            f.gradient_bins(&img);
+            f.histogram(w, 4, hb, wb, false);
+            let columns: Vec<u32> = f.hist.iter().map(|v| v.to_bits()).collect();
+            f.histogram(w, 4, hb, wb, true);
+            let strips: Vec<u32> = f.hist.iter().map(|v| v.to_bits()).collect();
+            assert_eq!(columns, strips, "{h}x{w}");
+            assert!(f.hist.iter().any(|&v| v > 0.0));
+        }
+    }
+
     #[test]
     fn avx2_gradient_equals_the_scalar_code() {
         if !std::is_x86_feature_detected!("avx2") {
