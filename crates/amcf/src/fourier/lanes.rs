@@ -181,8 +181,9 @@ impl LaneFft {
 
 /// One Stockham pass: for `p < m`, `q < s`, the `r` inputs `x[q + s·(p + t·m)]` go through an
 /// `r`-point DFT, output `u` is multiplied by `W^{p·u}` and stored at `y[q + s·(r·p + u)]`.
-/// Radices 2, 3, 4 and 5 are written out with their inputs in registers; other odd radices use
-/// the symmetric sums of [`odd_dft`] through the scratch.
+/// Radices up to 23 are written out with their inputs in local arrays (2, 3, 4, 5 by hand, the
+/// odd primes 7-23 with [`odd_dft`]'s symmetric sums unrolled for the constant radix); larger
+/// odd radices use [`odd_dft`] through the scratch. Both forms do the same float operations.
 #[inline(always)]
 fn pass(st: &Stage, x: [&[Lanes]; 2], y: [&mut [Lanes]; 2], scratch: [&mut [Lanes]; 4]) {
     match st.r {
@@ -190,6 +191,12 @@ fn pass(st: &Stage, x: [&[Lanes]; 2], y: [&mut [Lanes]; 2], scratch: [&mut [Lane
         3 => pass_small::<3>(st, x, y),
         4 => pass_small::<4>(st, x, y),
         5 => pass_small::<5>(st, x, y),
+        7 => pass_small::<7>(st, x, y),
+        11 => pass_small::<11>(st, x, y),
+        13 => pass_small::<13>(st, x, y),
+        17 => pass_small::<17>(st, x, y),
+        19 => pass_small::<19>(st, x, y),
+        23 => pass_small::<23>(st, x, y),
         _ => pass_odd(st, x, y, scratch),
     }
 }
@@ -203,7 +210,7 @@ fn twiddle([br, bi]: [Lanes; 2], (c, sn): (f32, f32)) -> [Lanes; 2] {
     ]
 }
 
-/// The `R`-point forward DFT of `a` (`R` = 2, 3, 4, 5).
+/// The `R`-point forward DFT of `a` (`R` = 2, 4 or an odd prime up to 23).
 #[inline(always)]
 fn small_dft<const R: usize>(st: &Stage, a: [[Lanes; 2]; R]) -> [[Lanes; 2]; R] {
     let mut b = [[[0.0f32; LANES]; 2]; R];
@@ -224,24 +231,28 @@ fn small_dft<const R: usize>(st: &Stage, a: [[Lanes; 2]; R]) -> [[Lanes; 2]; R] 
             b[3] = [sub(t1[0], t3[1]), add(t1[1], t3[0])];
         }
         _ => {
-            // Odd R: the symmetric sums of `odd_dft` with the stage's tables, in registers.
+            // Odd R: the symmetric sums of `odd_dft` with the stage's tables, and as there the
+            // sums kept in the lower half of `a` (`a_j ← u_j`), the differences in the upper
+            // half (`a_{R−j} ← v_j`).
             let half = (R - 1) / 2;
+            let mut a = a;
             let x0 = a[0];
-            let mut u = [[[0.0f32; LANES]; 2]; 2];
-            let mut v = [[[0.0f32; LANES]; 2]; 2];
             let mut sum = x0;
             for j in 1..=half {
-                u[j - 1] = [add(a[j][0], a[R - j][0]), add(a[j][1], a[R - j][1])];
-                v[j - 1] = [sub(a[j][0], a[R - j][0]), sub(a[j][1], a[R - j][1])];
-                sum = [add(sum[0], u[j - 1][0]), add(sum[1], u[j - 1][1])];
+                let (x, y) = (a[j], a[R - j]);
+                let u = [add(x[0], y[0]), add(x[1], y[1])];
+                a[R - j] = [sub(x[0], y[0]), sub(x[1], y[1])];
+                a[j] = u;
+                sum = [add(sum[0], u[0]), add(sum[1], u[1])];
             }
             b[0] = sum;
             for k in 1..=half {
                 let (mut p, mut q) = (x0, [[0.0f32; LANES]; 2]);
                 for j in 0..half {
                     let (cj, sj) = (st.cos[(k - 1) * half + j], st.sin[(k - 1) * half + j]);
-                    p = [add(p[0], scale(u[j][0], cj)), add(p[1], scale(u[j][1], cj))];
-                    q = [add(q[0], scale(v[j][0], sj)), add(q[1], scale(v[j][1], sj))];
+                    let (u, v) = (a[j + 1], a[R - 1 - j]);
+                    p = [add(p[0], scale(u[0], cj)), add(p[1], scale(u[1], cj))];
+                    q = [add(q[0], scale(v[0], sj)), add(q[1], scale(v[1], sj))];
                 }
                 b[k] = [add(p[0], q[1]), sub(p[1], q[0])];
                 b[R - k] = [sub(p[0], q[1]), add(p[1], q[0])];
@@ -390,6 +401,38 @@ mod tests {
                 .map(|t| std::array::from_fn(|l| v(t, l, 3)))
                 .collect(),
         )
+    }
+
+    #[test]
+    fn register_and_scratch_odd_passes_agree_bit_for_bit() {
+        // Radices 7 to 23 run `pass_small`; the scratch pass `pass_odd` does the same float
+        // operations in the same order, so every output bit must agree. n = 29·r puts the
+        // radix-r pass first, with twiddles (m = 29).
+        fn check<const R: usize>() {
+            let n = 29 * R;
+            let fft = LaneFft::new(n).expect("supported length");
+            let st = &fft.stages[0];
+            assert_eq!((st.r, st.m), (R, 29));
+            let (re, im) = signal(n);
+            let zero = || vec![[0.0f32; LANES]; n];
+            let (mut y1r, mut y1i, mut y2r, mut y2i) = (zero(), zero(), zero(), zero());
+            pass_small::<R>(st, [&re, &im], [&mut y1r, &mut y1i]);
+            let mut s: Vec<Vec<Lanes>> = (0..4).map(|_| vec![[0.0f32; LANES]; R]).collect();
+            let [s0, s1, s2, s3] = &mut s[..] else {
+                unreachable!()
+            };
+            pass_odd(st, [&re, &im], [&mut y2r, &mut y2i], [s0, s1, s2, s3]);
+            let bits = |v: &[Lanes]| v.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&y1r), bits(&y2r), "radix {R}, re");
+            assert_eq!(bits(&y1i), bits(&y2i), "radix {R}, im");
+            assert!(y1r.iter().flatten().any(|&x| x != 0.0));
+        }
+        check::<7>();
+        check::<11>();
+        check::<13>();
+        check::<17>();
+        check::<19>();
+        check::<23>();
     }
 
     #[test]

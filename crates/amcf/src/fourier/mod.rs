@@ -445,6 +445,13 @@ impl PairedSignals {
             let (na, nb) = (L.min(rows - r0), L.min(rows.saturating_sub(r0 + L)));
             for (s, (zr, zi)) in re.iter_mut().zip(im.iter_mut()).enumerate() {
                 let row = &x[s * stride..s * stride + rows];
+                if nb == L {
+                    // A full group (the common case): fixed-size copies.
+                    let z = &row[r0..r0 + 2 * L];
+                    *zr = std::array::from_fn(|l| z[l]);
+                    *zi = std::array::from_fn(|l| z[L + l]);
+                    continue;
+                }
                 *zr = [0.0; L];
                 *zi = [0.0; L];
                 zr[..na].copy_from_slice(&row[r0..r0 + na]);
@@ -458,12 +465,14 @@ impl PairedSignals {
                 let kk = if k == 0 { 0 } else { n - k };
                 let (zr, zi, cr, ci) = (re[k], im[k], re[kk], im[kk]);
                 let bins = &mut out[k * stride..k * stride + rows];
-                for l in 0..na {
-                    bins[r0 + l] = C32::new((zr[l] + cr[l]) * 0.5, (zi[l] - ci[l]) * 0.5);
-                }
-                for l in 0..nb {
+                let a: [C32; L] =
+                    std::array::from_fn(|l| C32::new((zr[l] + cr[l]) * 0.5, (zi[l] - ci[l]) * 0.5));
+                let b: [C32; L] =
+                    std::array::from_fn(|l| C32::new((zi[l] + ci[l]) * 0.5, (cr[l] - zr[l]) * 0.5));
+                bins[r0..r0 + na].copy_from_slice(&a[..na]);
+                if nb > 0 {
                     // (nb > 0 only when r0 + L < rows.)
-                    bins[r0 + L + l] = C32::new((zi[l] + ci[l]) * 0.5, (cr[l] - zr[l]) * 0.5);
+                    bins[r0 + L..r0 + L + nb].copy_from_slice(&b[..nb]);
                 }
             }
         }
