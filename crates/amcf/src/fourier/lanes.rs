@@ -181,9 +181,10 @@ impl LaneFft {
 
 /// One Stockham pass: for `p < m`, `q < s`, the `r` inputs `x[q + s·(p + t·m)]` go through an
 /// `r`-point DFT, output `u` is multiplied by `W^{p·u}` and stored at `y[q + s·(r·p + u)]`.
-/// Radices up to 23 are written out with their inputs in local arrays (2, 3, 4, 5 by hand, the
-/// odd primes 7-23 with [`odd_dft`]'s symmetric sums unrolled for the constant radix); larger
-/// odd radices use [`odd_dft`] through the scratch. Both forms do the same float operations.
+/// Radices up to 31 are written out with their inputs in local arrays (2, 3, 4, 5 by hand, the
+/// odd primes 7-31 with [`odd_dft`]'s symmetric sums unrolled for the constant radix); larger
+/// odd radices use [`odd_dft`] through the scratch (measured: the unrolled 43-point butterfly
+/// costs more than it saves). Both forms do the same float operations.
 #[inline(always)]
 fn pass(st: &Stage, x: [&[Lanes]; 2], y: [&mut [Lanes]; 2], scratch: [&mut [Lanes]; 4]) {
     match st.r {
@@ -197,6 +198,8 @@ fn pass(st: &Stage, x: [&[Lanes]; 2], y: [&mut [Lanes]; 2], scratch: [&mut [Lane
         17 => pass_small::<17>(st, x, y),
         19 => pass_small::<19>(st, x, y),
         23 => pass_small::<23>(st, x, y),
+        29 => pass_small::<29>(st, x, y),
+        31 => pass_small::<31>(st, x, y),
         _ => pass_odd(st, x, y, scratch),
     }
 }
@@ -210,7 +213,7 @@ fn twiddle([br, bi]: [Lanes; 2], (c, sn): (f32, f32)) -> [Lanes; 2] {
     ]
 }
 
-/// The `R`-point forward DFT of `a` (`R` = 2, 4 or an odd prime up to 23).
+/// The `R`-point forward DFT of `a` (`R` = 2, 4 or an odd prime up to 31).
 #[inline(always)]
 fn small_dft<const R: usize>(st: &Stage, a: [[Lanes; 2]; R]) -> [[Lanes; 2]; R] {
     let mut b = [[[0.0f32; LANES]; 2]; R];
@@ -405,14 +408,14 @@ mod tests {
 
     #[test]
     fn register_and_scratch_odd_passes_agree_bit_for_bit() {
-        // Radices 7 to 23 run `pass_small`; the scratch pass `pass_odd` does the same float
-        // operations in the same order, so every output bit must agree. n = 29·r puts the
-        // radix-r pass first, with twiddles (m = 29).
+        // Radices 7 to 31 run `pass_small`; the scratch pass `pass_odd` does the same float
+        // operations in the same order, so every output bit must agree. n = 37·r puts the
+        // radix-r pass first, with twiddles (m = 37).
         fn check<const R: usize>() {
-            let n = 29 * R;
+            let n = 37 * R;
             let fft = LaneFft::new(n).expect("supported length");
             let st = &fft.stages[0];
-            assert_eq!((st.r, st.m), (R, 29));
+            assert_eq!((st.r, st.m), (R, 37));
             let (re, im) = signal(n);
             let zero = || vec![[0.0f32; LANES]; n];
             let (mut y1r, mut y1i, mut y2r, mut y2i) = (zero(), zero(), zero(), zero());
@@ -433,6 +436,8 @@ mod tests {
         check::<17>();
         check::<19>();
         check::<23>();
+        check::<29>();
+        check::<31>();
     }
 
     #[test]
