@@ -370,9 +370,10 @@ fn decode_jpeg_libjpeg(bytes: &[u8]) -> std::io::Result<OwnedFrame> {
     } else {
         let mut img = d.rgb()?;
         let (w, h) = (img.width(), img.height());
-        let px: Vec<[u8; 3]> = img.read_scanlines()?;
+        // Interleaved bytes straight from the decoder (no copy of the frame afterwards).
+        let data: Vec<u8> = img.read_scanlines()?;
         img.finish()?;
-        (w, h, PixelFormat::Rgb8, px.into_iter().flatten().collect())
+        (w, h, PixelFormat::Rgb8, data)
     };
     OwnedFrame::new(w, h, format, data).ok_or_else(|| {
         std::io::Error::new(
