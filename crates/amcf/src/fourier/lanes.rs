@@ -1,7 +1,7 @@
 //! Complex FFTs of eight signals at once, one signal per SIMD lane: a mixed-radix Stockham
 //! autosort FFT whose every operation acts on eight lanes, so it is vectorised whatever the
-//! length and needs no bit reversal. [`super::Fft2`] uses it for rows of odd length (31, 43, 47
-//! in the benchmarks), two real rows per complex signal.
+//! length and needs no bit reversal. [`super::Fft2`] uses it for its rows (two real rows per
+//! complex signal) and [`super::RealDft`] for the scale filter's transform along the scales.
 
 /// Signals transformed together.
 pub(crate) const LANES: usize = 8;
@@ -181,10 +181,10 @@ impl LaneFft {
 
 /// One Stockham pass: for `p < m`, `q < s`, the `r` inputs `x[q + s·(p + t·m)]` go through an
 /// `r`-point DFT, output `u` is multiplied by `W^{p·u}` and stored at `y[q + s·(r·p + u)]`.
-/// Radices up to 31 are written out with their inputs in local arrays (2, 3, 4, 5 by hand, the
-/// odd primes 7-31 with [`odd_dft`]'s symmetric sums unrolled for the constant radix); larger
-/// odd radices use [`odd_dft`] through the scratch (measured: the unrolled 43-point butterfly
-/// costs more than it saves). Both forms do the same float operations.
+/// Radices up to 47 are written out with their inputs in local arrays (2, 3, 4, 5 by hand, the
+/// odd primes 7-47 with [`odd_dft`]'s symmetric sums for the constant radix, each output
+/// stored as it is formed); larger odd radices use [`odd_dft`] through the scratch. Both forms do
+/// the same float operations.
 #[inline(always)]
 fn pass(st: &Stage, x: [&[Lanes]; 2], y: [&mut [Lanes]; 2], scratch: [&mut [Lanes]; 4]) {
     match st.r {
@@ -192,14 +192,18 @@ fn pass(st: &Stage, x: [&[Lanes]; 2], y: [&mut [Lanes]; 2], scratch: [&mut [Lane
         3 => pass_small::<3>(st, x, y),
         4 => pass_small::<4>(st, x, y),
         5 => pass_small::<5>(st, x, y),
-        7 => pass_small::<7>(st, x, y),
-        11 => pass_small::<11>(st, x, y),
-        13 => pass_small::<13>(st, x, y),
-        17 => pass_small::<17>(st, x, y),
-        19 => pass_small::<19>(st, x, y),
-        23 => pass_small::<23>(st, x, y),
-        29 => pass_small::<29>(st, x, y),
-        31 => pass_small::<31>(st, x, y),
+        7 => pass_odd_reg::<7>(st, x, y),
+        11 => pass_odd_reg::<11>(st, x, y),
+        13 => pass_odd_reg::<13>(st, x, y),
+        17 => pass_odd_reg::<17>(st, x, y),
+        19 => pass_odd_reg::<19>(st, x, y),
+        23 => pass_odd_reg::<23>(st, x, y),
+        29 => pass_odd_reg::<29>(st, x, y),
+        31 => pass_odd_reg::<31>(st, x, y),
+        37 => pass_odd_reg::<37>(st, x, y),
+        41 => pass_odd_reg::<41>(st, x, y),
+        43 => pass_odd_reg::<43>(st, x, y),
+        47 => pass_odd_reg::<47>(st, x, y),
         _ => pass_odd(st, x, y, scratch),
     }
 }
@@ -213,7 +217,7 @@ fn twiddle([br, bi]: [Lanes; 2], (c, sn): (f32, f32)) -> [Lanes; 2] {
     ]
 }
 
-/// The `R`-point forward DFT of `a` (`R` = 2, 4 or an odd prime up to 31).
+/// The `R`-point forward DFT of `a` (`R` = 2, 3, 4, 5).
 #[inline(always)]
 fn small_dft<const R: usize>(st: &Stage, a: [[Lanes; 2]; R]) -> [[Lanes; 2]; R] {
     let mut b = [[[0.0f32; LANES]; 2]; R];
@@ -290,6 +294,60 @@ fn pass_small<const R: usize>(st: &Stage, [xr, xi]: [&[Lanes]; 2], [yr, yi]: [&m
                 };
                 out_r[u * s + q] = vr;
                 out_i[u * s + q] = vi;
+            }
+        }
+    }
+}
+
+/// [`pass`] for an odd radix `R` from 7 to 47: [`odd_dft`]'s symmetric sums with the radix a
+/// constant, on a local copy of the butterfly's inputs, each output twiddled and stored as soon
+/// as it is formed (no output array to fill first).
+#[inline(always)]
+fn pass_odd_reg<const R: usize>(st: &Stage, [xr, xi]: [&[Lanes]; 2], [yr, yi]: [&mut [Lanes]; 2]) {
+    let (m, s) = (st.m, st.s);
+    let half = (R - 1) / 2;
+    for pi in 0..m {
+        let tw = &st.twiddles[pi * (R - 1)..][..R - 1];
+        let (out_r, out_i) = (
+            &mut yr[pi * R * s..][..R * s],
+            &mut yi[pi * R * s..][..R * s],
+        );
+        for q in 0..s {
+            let mut a = [[[0.0f32; LANES]; 2]; R];
+            for (t, at) in a.iter_mut().enumerate() {
+                let i = (t * m + pi) * s + q;
+                *at = [xr[i], xi[i]];
+            }
+            // As in `odd_dft`: the sums in the lower half of `a`, the differences in the upper.
+            let x0 = a[0];
+            let mut sum = x0;
+            for j in 1..=half {
+                let (x, y) = (a[j], a[R - j]);
+                let u = [add(x[0], y[0]), add(x[1], y[1])];
+                a[R - j] = [sub(x[0], y[0]), sub(x[1], y[1])];
+                a[j] = u;
+                sum = [add(sum[0], u[0]), add(sum[1], u[1])];
+            }
+            out_r[q] = sum[0];
+            out_i[q] = sum[1];
+            for k in 1..=half {
+                let (mut p, mut qq) = (x0, [[0.0f32; LANES]; 2]);
+                for j in 0..half {
+                    let (cj, sj) = (st.cos[(k - 1) * half + j], st.sin[(k - 1) * half + j]);
+                    let (u, v) = (a[j + 1], a[R - 1 - j]);
+                    p = [add(p[0], scale(u[0], cj)), add(p[1], scale(u[1], cj))];
+                    qq = [add(qq[0], scale(v[0], sj)), add(qq[1], scale(v[1], sj))];
+                }
+                let outputs = [
+                    (k, [add(p[0], qq[1]), sub(p[1], qq[0])]),
+                    (R - k, [sub(p[0], qq[1]), add(p[1], qq[0])]),
+                ];
+                for (u, b) in outputs {
+                    // W^0 = 1: the first column of twiddles is skipped (the whole last pass).
+                    let [vr, vi] = if pi == 0 { b } else { twiddle(b, tw[u - 1]) };
+                    out_r[u * s + q] = vr;
+                    out_i[u * s + q] = vi;
+                }
             }
         }
     }
@@ -408,18 +466,18 @@ mod tests {
 
     #[test]
     fn register_and_scratch_odd_passes_agree_bit_for_bit() {
-        // Radices 7 to 31 run `pass_small`; the scratch pass `pass_odd` does the same float
-        // operations in the same order, so every output bit must agree. n = 37·r puts the
-        // radix-r pass first, with twiddles (m = 37).
+        // Radices 7 to 47 run `pass_odd_reg`; the scratch pass `pass_odd` does the same float
+        // operations in the same order, so every output bit must agree. n = 53·r puts the
+        // radix-r pass first, with twiddles (m = 53).
         fn check<const R: usize>() {
-            let n = 37 * R;
+            let n = 53 * R;
             let fft = LaneFft::new(n).expect("supported length");
             let st = &fft.stages[0];
-            assert_eq!((st.r, st.m), (R, 37));
+            assert_eq!((st.r, st.m), (R, 53));
             let (re, im) = signal(n);
             let zero = || vec![[0.0f32; LANES]; n];
             let (mut y1r, mut y1i, mut y2r, mut y2i) = (zero(), zero(), zero(), zero());
-            pass_small::<R>(st, [&re, &im], [&mut y1r, &mut y1i]);
+            pass_odd_reg::<R>(st, [&re, &im], [&mut y1r, &mut y1i]);
             let mut s: Vec<Vec<Lanes>> = (0..4).map(|_| vec![[0.0f32; LANES]; R]).collect();
             let [s0, s1, s2, s3] = &mut s[..] else {
                 unreachable!()
@@ -438,6 +496,10 @@ mod tests {
         check::<23>();
         check::<29>();
         check::<31>();
+        check::<37>();
+        check::<41>();
+        check::<43>();
+        check::<47>();
     }
 
     #[test]

@@ -13,15 +13,12 @@ use rustfft::{Fft, FftPlanner};
 
 mod lanes;
 
-use lanes::{LaneFft, LANES};
+use lanes::{LaneFft, Lanes, LANES};
 
 use crate::simd::F32x4;
 
 /// Single-precision complex number.
 pub type C32 = rustfft::num_complex::Complex<f32>;
-
-/// Lanes of [`RealDft::forward_columns`]: rows transformed together.
-const DFT_LANES: usize = 8;
 
 /// The unnormalised DFT of many real signals of one short length `n` at once, evaluated
 /// directly: `X[k] = x[0] + Σ_{s=1}^{⌊(n−1)/2⌋} (x[s] + x[n−s])·cos(2πsk/n)
@@ -40,8 +37,8 @@ pub struct RealDft {
     /// `sin(2πsk/n)`, same layout.
     sin: Vec<f32>,
     /// Per group: `x[s] + x[n−s]` and `x[s] − x[n−s]` for `s = 1..=⌊(n−1)/2⌋`.
-    sums: Vec<[f32; DFT_LANES]>,
-    diffs: Vec<[f32; DFT_LANES]>,
+    sums: Vec<[f32; LANES]>,
+    diffs: Vec<[f32; LANES]>,
     /// When [`LaneFft`] takes `n`: an FFT of two signals per lane instead of the direct sums.
     paired: Option<PairedSignals>,
 }
@@ -94,8 +91,8 @@ impl RealDft {
             n,
             cos,
             sin,
-            sums: vec![[0.0; DFT_LANES]; half],
-            diffs: vec![[0.0; DFT_LANES]; half],
+            sums: vec![[0.0; LANES]; half],
+            diffs: vec![[0.0; LANES]; half],
             paired,
         }
     }
@@ -137,7 +134,7 @@ impl RealDft {
             p.forward_columns(x, rows, stride, out);
             return;
         }
-        const L: usize = DFT_LANES;
+        const L: usize = LANES;
         let n = self.n;
         let half = n.saturating_sub(1) / 2;
         let (sums, diffs) = (&mut self.sums, &mut self.diffs);
@@ -185,10 +182,6 @@ impl RealDft {
         }
     }
 }
-
-/// Lanes of [`OddColumns`]: columns transformed together.
-const COL_LANES: usize = LANES;
-type Lanes = [f32; COL_LANES];
 
 /// The complex DFT of the spectrum's columns when their length `h` is an odd prime `m` or `2m`
 /// (3 ≤ m ≤ 61), eight columns per group of SIMD lanes: the `m`-point DFT directly with the
@@ -247,7 +240,7 @@ impl OddColumns {
                 (a.cos() as f32, a.sin() as f32)
             })
             .collect();
-        let lanes = |n: usize| vec![[0.0; COL_LANES]; n];
+        let lanes = |n: usize| vec![[0.0; LANES]; n];
         Some(OddColumns {
             h,
             m,
@@ -285,7 +278,7 @@ impl OddColumns {
 
     #[inline(always)]
     fn transform_body(&mut self, data: &mut [C32], columns: usize, inverse: bool) {
-        const L: usize = COL_LANES;
+        const L: usize = LANES;
         let (h, m) = (self.h, self.m);
         let half = (m - 1) / 2;
         // The sign of the exponent.
@@ -413,7 +406,7 @@ impl Sym<'_> {
             let c = &self.cos[(k - 1) * half..][..half];
             let s = &self.sin[(k - 1) * half..][..half];
             let (mut a_re, mut a_im) = (x0r, x0i);
-            let (mut b_re, mut b_im) = ([0.0f32; COL_LANES], [0.0f32; COL_LANES]);
+            let (mut b_re, mut b_im) = ([0.0f32; LANES], [0.0f32; LANES]);
             for j in 0..half {
                 let (cj, sj) = (c[j], s[j]);
                 let (ur, ui, vr, vi) = (ure[j], uim[j], vre[j], vim[j]);
