@@ -525,8 +525,7 @@ struct Split {
 
 /// Adds the pixels of column `x` in the rows `rows` (starting at pixel row `y0`; all with
 /// `has_lo == LO` and `has_hi == HI`) to the histogram, in row order: the loop body of
-/// [`Fhog::histogram`] with the row flags fixed. `col` is `(xd, 1 − xd, left, right, has_left,
-/// has_right)` of the column.
+/// [`Fhog::histogram`] with the row flags fixed. `col` is the column's split.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn histogram_column<const LO: bool, const HI: bool>(
@@ -536,9 +535,16 @@ fn histogram_column<const LO: bool, const HI: bool>(
     rows: &[Split],
     [y0, x, w, nb]: [usize; 4],
     norm: f32,
-    col: (f32, f32, usize, usize, bool, bool),
+    col: ColSplit,
 ) {
-    let (xd, one_minus_xd, left, right, has_left, has_right) = col;
+    let ColSplit {
+        xd,
+        one_minus_xd,
+        left,
+        right,
+        has_left,
+        has_right,
+    } = col;
     for (y, r) in rows.iter().enumerate() {
         let p = (y0 + y) * w + x;
         let m = mag[p] * norm;
@@ -619,7 +625,7 @@ unsafe fn scatter_strip_column(
 /// pixels in columns `x0 .. x0 + 8` of every row (one column per AVX2 lane), with
 /// [`histogram_column`]'s float operations in its order (no FMA): `wts` gets, per row, the
 /// top-left, bottom-left, top-right and bottom-right weights of the eight columns, `idx` the
-/// top and bottom indices. The columns' cells are `cols` (eight of them); `soa` has every row.
+/// top and bottom indices. The columns' cells are `cols` (eight of them); `rows` has every row.
 ///
 /// # Safety
 /// The CPU must support AVX2.
@@ -629,15 +635,15 @@ unsafe fn scatter_strip_column(
 unsafe fn strip_weights_avx2(
     (mag, bins): (&[f32], &[u8]),
     [w, x0, nb]: [usize; 3],
-    soa: RowsSoa<'_>,
+    rows: &[Split],
     cols: &[ColSplit],
     norm: f32,
     wts: &mut Vec<f32>,
     idx: &mut Vec<i32>,
 ) {
     use std::arch::x86_64::*;
-    let n = soa.d.len();
-    assert!(cols.len() == 8 && x0 + 8 <= w && soa.top.len() == n && soa.bottom.len() == n);
+    let n = rows.len();
+    assert!(cols.len() == 8 && x0 + 8 <= w);
     assert!(n == 0 || ((n - 1) * w + x0 + 8 <= mag.len() && (n - 1) * w + x0 + 8 <= bins.len()));
     wts.resize(32 * n, 0.0);
     idx.resize(16 * n, 0);
@@ -653,13 +659,13 @@ unsafe fn strip_weights_avx2(
             _mm256_set1_epi32(nb as i32),
             _mm256_set1_epi32(N_BINS as i32 - 1),
         );
-        for y in 0..n {
+        for (y, r) in rows.iter().enumerate() {
             let p = y * w + x0;
             let m = _mm256_mul_ps(_mm256_loadu_ps(mag.as_ptr().add(p)), norm_v);
             let b = _mm256_cvtepu8_epi32(_mm_loadl_epi64(bins.as_ptr().add(p).cast()));
             // (Bins are below 18 by construction; the clamp keeps every index in the grid.)
             let base = _mm256_mullo_epi32(_mm256_min_epi32(b, last_bin), nb_v);
-            let yd = _mm256_set1_ps(soa.d[y]);
+            let yd = _mm256_set1_ps(r.d);
             let xyd = _mm256_mul_ps(xd_v, yd);
             let w4 = [
                 _mm256_mul_ps(_mm256_add_ps(_mm256_sub_ps(omxd_v, yd), xyd), m),
@@ -671,22 +677,14 @@ unsafe fn strip_weights_avx2(
                 _mm256_storeu_ps(wts.as_mut_ptr().add(32 * y + 8 * k), *v);
             }
             let i2 = [
-                _mm256_add_epi32(base, _mm256_set1_epi32(soa.top[y])),
-                _mm256_add_epi32(base, _mm256_set1_epi32(soa.bottom[y])),
+                _mm256_add_epi32(base, _mm256_set1_epi32(r.top as i32)),
+                _mm256_add_epi32(base, _mm256_set1_epi32(r.bottom as i32)),
             ];
             for (k, v) in i2.iter().enumerate() {
                 _mm256_storeu_si256(idx.as_mut_ptr().add(16 * y + 8 * k).cast(), *v);
             }
         }
     }
-}
-
-/// The rows' `d`, `top` and `bottom` (of their [`Split`]s) as separate arrays.
-#[derive(Debug, Clone, Copy)]
-struct RowsSoa<'a> {
-    d: &'a [f32],
-    top: &'a [i32],
-    bottom: &'a [i32],
 }
 
 /// Reusable scratch (magnitude, orientation, histogram, normaliser buffers); the acos table is
@@ -703,10 +701,6 @@ pub struct Fhog {
     planes: Vec<f32>,
     /// Row splits of the soft binning, one per used pixel row.
     rows: Vec<Split>,
-    /// `d`, `top` and `bottom` of `rows` as separate arrays, for the AVX2 histogram's loads.
-    row_d: Vec<f32>,
-    row_top: Vec<i32>,
-    row_bottom: Vec<i32>,
     /// Column splits of the soft binning, one per used pixel column.
     cols: Vec<ColSplit>,
     /// Weights and indices of one strip of eight columns ([`strip_weights_avx2`]).
@@ -872,24 +866,6 @@ impl Fhog {
                 });
             }
             let rows = &self.rows[..];
-            #[cfg(target_arch = "x86_64")]
-            {
-                self.row_d.clear();
-                self.row_d.extend(rows.iter().map(|r| r.d));
-                self.row_top.clear();
-                self.row_top.extend(rows.iter().map(|r| r.top as i32));
-                self.row_bottom.clear();
-                self.row_bottom.extend(rows.iter().map(|r| r.bottom as i32));
-            }
-            #[cfg(target_arch = "x86_64")]
-            let (soa, avx2) = (
-                RowsSoa {
-                    d: &self.row_d[..],
-                    top: &self.row_top[..],
-                    bottom: &self.row_bottom[..],
-                },
-                strips,
-            );
             // Runs of rows with equal flags (leading, interior, trailing), each walked by a
             // copy of the loop body without the row tests.
             let mut runs = [(0usize, 0usize, false, false); 8];
@@ -937,36 +913,32 @@ impl Fhog {
                 .map(|r| r.top.max(r.bottom))
                 .max()
                 .unwrap_or(0);
-            // One column's rows, run by run, in row order.
+            // One run of rows of column `x`, in row order, by the copy of the loop body for the
+            // run's flags.
+            let scalar_run = |hist: &mut [f32], (y0, y1, lo, hi): (usize, usize, bool, bool), x| {
+                let (rs, geo, col) = (&rows[y0..y1], [y0, x, w, nb], cols[x]);
+                match (lo, hi) {
+                    (true, true) => {
+                        histogram_column::<true, true>(hist, mag, bins, rs, geo, norm, col)
+                    }
+                    (true, false) => {
+                        histogram_column::<true, false>(hist, mag, bins, rs, geo, norm, col)
+                    }
+                    (false, true) => {
+                        histogram_column::<false, true>(hist, mag, bins, rs, geo, norm, col)
+                    }
+                    (false, false) => {}
+                }
+            };
+            // One column's rows, run by run.
             let scalar_column = |hist: &mut [f32], x: usize| {
-                let c = cols[x];
-                let col = (
-                    c.xd,
-                    c.one_minus_xd,
-                    c.left,
-                    c.right,
-                    c.has_left,
-                    c.has_right,
-                );
                 let row_runs = rows
                     .iter()
                     .enumerate()
                     .take(if one_run_per_row { rows.len() } else { 0 })
                     .map(|(y, r)| (y, y + 1, r.has_lo, r.has_hi));
-                for (y0, y1, lo, hi) in runs.iter().copied().chain(row_runs) {
-                    let (rs, geo) = (&rows[y0..y1], [y0, x, w, nb]);
-                    match (lo, hi) {
-                        (true, true) => {
-                            histogram_column::<true, true>(hist, mag, bins, rs, geo, norm, col)
-                        }
-                        (true, false) => {
-                            histogram_column::<true, false>(hist, mag, bins, rs, geo, norm, col)
-                        }
-                        (false, true) => {
-                            histogram_column::<false, true>(hist, mag, bins, rs, geo, norm, col)
-                        }
-                        (false, false) => {}
-                    }
+                for run in runs.iter().copied().chain(row_runs) {
+                    scalar_run(hist, run, x);
                 }
             };
             let mut x = 0;
@@ -974,7 +946,7 @@ impl Fhog {
                 // Eight columns that reach both of their cell columns: their weights in AVX2
                 // lanes first, then each column's pixels in the scalar order.
                 #[cfg(target_arch = "x86_64")]
-                if avx2
+                if strips
                     && !one_run_per_row
                     && x + 8 <= w0
                     && cols[x..x + 8].iter().all(|c| c.has_left && c.has_right)
@@ -985,7 +957,7 @@ impl Fhog {
                         strip_weights_avx2(
                             (mag, bins),
                             [w, x, nb],
-                            soa,
+                            rows,
                             &cols[x..x + 8],
                             norm,
                             wts,
@@ -994,34 +966,24 @@ impl Fhog {
                     };
                     let strip = (&wts[..], &idx[..]);
                     for l in 0..8 {
-                        for &(y0, y1, lo, hi) in runs {
-                            let c = cols[x + l];
+                        for &run in runs {
+                            let (y0, y1, lo, hi) = run;
                             if lo && hi {
                                 let bounds = [nb, max_off];
                                 // SAFETY: these rows reach both cell rows, so their offsets are
                                 // at most `max_off`; the strip's bins are clamped to 17.
                                 unsafe {
-                                    scatter_strip_column(hist, strip, l, (y0, y1), c, bounds)
+                                    scatter_strip_column(
+                                        hist,
+                                        strip,
+                                        l,
+                                        (y0, y1),
+                                        cols[x + l],
+                                        bounds,
+                                    )
                                 };
                             } else {
-                                let col = (
-                                    c.xd,
-                                    c.one_minus_xd,
-                                    c.left,
-                                    c.right,
-                                    c.has_left,
-                                    c.has_right,
-                                );
-                                let (rs, geo) = (&rows[y0..y1], [y0, x + l, w, nb]);
-                                match (lo, hi) {
-                                    (true, false) => histogram_column::<true, false>(
-                                        hist, mag, bins, rs, geo, norm, col,
-                                    ),
-                                    (false, true) => histogram_column::<false, true>(
-                                        hist, mag, bins, rs, geo, norm, col,
-                                    ),
-                                    _ => {}
-                                }
+                                scalar_run(hist, run, x + l);
                             }
                         }
                     }

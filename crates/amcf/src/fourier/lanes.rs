@@ -51,11 +51,6 @@ pub(crate) struct LaneFft {
     /// Ping-pong buffers of the stages.
     re: Vec<Lanes>,
     im: Vec<Lanes>,
-    /// Per butterfly: its inputs, outputs and the symmetric sums of odd radices.
-    a_re: Vec<Lanes>,
-    a_im: Vec<Lanes>,
-    b_re: Vec<Lanes>,
-    b_im: Vec<Lanes>,
 }
 
 /// The radices of `n`: fours first, then a two, then the odd primes in increasing order; `None`
@@ -94,7 +89,6 @@ impl LaneFft {
         let mut stages = Vec::with_capacity(rs.len());
         let (mut len, mut s) = (n, 1);
         let angle = |num: usize, den: usize| 2.0 * std::f64::consts::PI * num as f64 / den as f64;
-        let mut widest = 1;
         for &r in &rs {
             let m = len / r;
             let mut twiddles = Vec::with_capacity(m * (r - 1));
@@ -123,7 +117,6 @@ impl LaneFft {
                 cos,
                 sin,
             });
-            widest = widest.max(r);
             len = m;
             s *= r;
         }
@@ -133,10 +126,6 @@ impl LaneFft {
             stages,
             re: z(n),
             im: z(n),
-            a_re: z(widest),
-            a_im: z(widest),
-            b_re: z(widest),
-            b_im: z(widest),
         })
     }
 
@@ -149,20 +138,15 @@ impl LaneFft {
             stages,
             re: tre,
             im: tim,
-            a_re,
-            a_im,
-            b_re,
-            b_im,
             ..
         } = self;
         let (tre, tim) = (&mut tre[..n], &mut tim[..n]);
         // Even passes read the caller's buffers and write the scratch; odd passes the reverse.
         for (i, st) in stages.iter().enumerate() {
-            let scratch = [&mut a_re[..], &mut a_im[..], &mut b_re[..], &mut b_im[..]];
             if i % 2 == 0 {
-                pass(st, [&*re, &*im], [&mut *tre, &mut *tim], scratch);
+                pass(st, [&*re, &*im], [&mut *tre, &mut *tim]);
             } else {
-                pass(st, [&*tre, &*tim], [&mut *re, &mut *im], scratch);
+                pass(st, [&*tre, &*tim], [&mut *re, &mut *im]);
             }
         }
         if stages.len() % 2 == 1 {
@@ -181,17 +165,15 @@ impl LaneFft {
 
 /// One Stockham pass: for `p < m`, `q < s`, the `r` inputs `x[q + s·(p + t·m)]` go through an
 /// `r`-point DFT, output `u` is multiplied by `W^{p·u}` and stored at `y[q + s·(r·p + u)]`.
-/// Radices up to 47 are written out with their inputs in local arrays (2, 3, 4, 5 by hand, the
-/// odd primes 7-47 with [`odd_dft`]'s symmetric sums for the constant radix, each output
-/// stored as it is formed); larger odd radices use [`odd_dft`] through the scratch. Both forms do
-/// the same float operations.
+/// Every radix is a compile-time constant of its butterfly: 2 and 4 written out by hand, the odd
+/// primes with the symmetric sums of [`pass_odd_reg`].
 #[inline(always)]
-fn pass(st: &Stage, x: [&[Lanes]; 2], y: [&mut [Lanes]; 2], scratch: [&mut [Lanes]; 4]) {
+fn pass(st: &Stage, x: [&[Lanes]; 2], y: [&mut [Lanes]; 2]) {
     match st.r {
         2 => pass_small::<2>(st, x, y),
-        3 => pass_small::<3>(st, x, y),
         4 => pass_small::<4>(st, x, y),
-        5 => pass_small::<5>(st, x, y),
+        3 => pass_odd_reg::<3>(st, x, y),
+        5 => pass_odd_reg::<5>(st, x, y),
         7 => pass_odd_reg::<7>(st, x, y),
         11 => pass_odd_reg::<11>(st, x, y),
         13 => pass_odd_reg::<13>(st, x, y),
@@ -204,7 +186,12 @@ fn pass(st: &Stage, x: [&[Lanes]; 2], y: [&mut [Lanes]; 2], scratch: [&mut [Lane
         41 => pass_odd_reg::<41>(st, x, y),
         43 => pass_odd_reg::<43>(st, x, y),
         47 => pass_odd_reg::<47>(st, x, y),
-        _ => pass_odd(st, x, y, scratch),
+        53 => pass_odd_reg::<53>(st, x, y),
+        59 => pass_odd_reg::<59>(st, x, y),
+        61 => pass_odd_reg::<61>(st, x, y),
+        r => {
+            unreachable!("radix {r}: `radices` yields only 2, 4 and odd primes up to {MAX_FACTOR}")
+        }
     }
 }
 
@@ -217,9 +204,9 @@ fn twiddle([br, bi]: [Lanes; 2], (c, sn): (f32, f32)) -> [Lanes; 2] {
     ]
 }
 
-/// The `R`-point forward DFT of `a` (`R` = 2, 3, 4, 5).
+/// The `R`-point forward DFT of `a` (`R` = 2 or 4).
 #[inline(always)]
-fn small_dft<const R: usize>(st: &Stage, a: [[Lanes; 2]; R]) -> [[Lanes; 2]; R] {
+fn small_dft<const R: usize>(a: [[Lanes; 2]; R]) -> [[Lanes; 2]; R] {
     let mut b = [[[0.0f32; LANES]; 2]; R];
     match R {
         2 => {
@@ -237,39 +224,12 @@ fn small_dft<const R: usize>(st: &Stage, a: [[Lanes; 2]; R]) -> [[Lanes; 2]; R] 
             b[1] = [add(t1[0], t3[1]), sub(t1[1], t3[0])];
             b[3] = [sub(t1[0], t3[1]), add(t1[1], t3[0])];
         }
-        _ => {
-            // Odd R: the symmetric sums of `odd_dft` with the stage's tables, and as there the
-            // sums kept in the lower half of `a` (`a_j ← u_j`), the differences in the upper
-            // half (`a_{R−j} ← v_j`).
-            let half = (R - 1) / 2;
-            let mut a = a;
-            let x0 = a[0];
-            let mut sum = x0;
-            for j in 1..=half {
-                let (x, y) = (a[j], a[R - j]);
-                let u = [add(x[0], y[0]), add(x[1], y[1])];
-                a[R - j] = [sub(x[0], y[0]), sub(x[1], y[1])];
-                a[j] = u;
-                sum = [add(sum[0], u[0]), add(sum[1], u[1])];
-            }
-            b[0] = sum;
-            for k in 1..=half {
-                let (mut p, mut q) = (x0, [[0.0f32; LANES]; 2]);
-                for j in 0..half {
-                    let (cj, sj) = (st.cos[(k - 1) * half + j], st.sin[(k - 1) * half + j]);
-                    let (u, v) = (a[j + 1], a[R - 1 - j]);
-                    p = [add(p[0], scale(u[0], cj)), add(p[1], scale(u[1], cj))];
-                    q = [add(q[0], scale(v[0], sj)), add(q[1], scale(v[1], sj))];
-                }
-                b[k] = [add(p[0], q[1]), sub(p[1], q[0])];
-                b[R - k] = [sub(p[0], q[1]), add(p[1], q[0])];
-            }
-        }
+        _ => unreachable!("small_dft takes radix 2 or 4"),
     }
     b
 }
 
-/// [`pass`] for a radix `R` whose butterfly fits in registers.
+/// [`pass`] for radix 2 or 4.
 #[inline(always)]
 fn pass_small<const R: usize>(st: &Stage, [xr, xi]: [&[Lanes]; 2], [yr, yi]: [&mut [Lanes]; 2]) {
     let (m, s) = (st.m, st.s);
@@ -282,7 +242,7 @@ fn pass_small<const R: usize>(st: &Stage, [xr, xi]: [&[Lanes]; 2], [yr, yi]: [&m
                 let i = (t * m + p) * s + q;
                 *at = [xr[i], xi[i]];
             }
-            let b = small_dft::<R>(st, a);
+            let b = small_dft::<R>(a);
             out_r[q] = b[0][0];
             out_i[q] = b[0][1];
             for u in 1..R {
@@ -299,9 +259,11 @@ fn pass_small<const R: usize>(st: &Stage, [xr, xi]: [&[Lanes]; 2], [yr, yi]: [&m
     }
 }
 
-/// [`pass`] for an odd radix `R` from 7 to 47: [`odd_dft`]'s symmetric sums with the radix a
-/// constant, on a local copy of the butterfly's inputs, each output twiddled and stored as soon
-/// as it is formed (no output array to fill first).
+/// [`pass`] for an odd prime radix `R`: the `R`-point DFT through the symmetric sums
+/// `u_j = a_j + a_{R−j}` and differences `v_j = a_j − a_{R−j}`,
+/// `b_k = a_0 + Σ_j u_j·cos(2πjk/R) − i·Σ_j v_j·sin(2πjk/R)` and `b_{R−k}` with `+i` (terms in
+/// order of `j`), on a local copy of the butterfly's inputs, each output twiddled and stored as
+/// soon as it is formed (no output array to fill first).
 #[inline(always)]
 fn pass_odd_reg<const R: usize>(st: &Stage, [xr, xi]: [&[Lanes]; 2], [yr, yi]: [&mut [Lanes]; 2]) {
     let (m, s) = (st.m, st.s);
@@ -318,7 +280,8 @@ fn pass_odd_reg<const R: usize>(st: &Stage, [xr, xi]: [&[Lanes]; 2], [yr, yi]: [
                 let i = (t * m + pi) * s + q;
                 *at = [xr[i], xi[i]];
             }
-            // As in `odd_dft`: the sums in the lower half of `a`, the differences in the upper.
+            // The sums in the lower half of `a` (`a_j ← u_j`), the differences in the upper
+            // (`a_{R−j} ← v_j`).
             let x0 = a[0];
             let mut sum = x0;
             for j in 1..=half {
@@ -353,90 +316,91 @@ fn pass_odd_reg<const R: usize>(st: &Stage, [xr, xi]: [&[Lanes]; 2], [yr, yi]: [
     }
 }
 
-/// [`pass`] for the odd radices above 5, through the scratch buffers.
-#[inline(always)]
-fn pass_odd(
-    st: &Stage,
-    [xr, xi]: [&[Lanes]; 2],
-    [yr, yi]: [&mut [Lanes]; 2],
-    [a_re, a_im, b_re, b_im]: [&mut [Lanes]; 4],
-) {
-    let (r, m, s) = (st.r, st.m, st.s);
-    let (a_re, a_im, b_re, b_im) = (
-        &mut a_re[..r],
-        &mut a_im[..r],
-        &mut b_re[..r],
-        &mut b_im[..r],
-    );
-    for p in 0..m {
-        let tw = &st.twiddles[p * (r - 1)..][..r - 1];
-        let (out_r, out_i) = (&mut yr[p * r * s..][..r * s], &mut yi[p * r * s..][..r * s]);
-        for q in 0..s {
-            for t in 0..r {
-                a_re[t] = xr[q + s * (p + t * m)];
-                a_im[t] = xi[q + s * (p + t * m)];
-            }
-            odd_dft(st, [a_re, a_im], [b_re, b_im]);
-            out_r[q] = b_re[0];
-            out_i[q] = b_im[0];
-            for u in 1..r {
-                let [vr, vi] = if p == 0 {
-                    [b_re[u], b_im[u]]
-                } else {
-                    twiddle([b_re[u], b_im[u]], tw[u - 1])
-                };
-                out_r[u * s + q] = vr;
-                out_i[u * s + q] = vi;
-            }
-        }
-    }
-}
-
-/// The forward `r`-point DFT of `a` into `b` for odd `r`, through the symmetric sums
-/// `u_j = a_j + a_{r−j}` and differences `v_j = a_j − a_{r−j}`:
-/// `b_k = a_0 + Σ_j u_j·cos(2πjk/r) − i·Σ_j v_j·sin(2πjk/r)`, `b_{r−k}` with `+i`, terms in order
-/// of `j`. The differences are kept in the upper half of `a` (`a_{r−j} ← v_j`, `a_j ← u_j`).
-#[inline(always)]
-fn odd_dft(st: &Stage, [a_re, a_im]: [&mut [Lanes]; 2], [b_re, b_im]: [&mut [Lanes]; 2]) {
-    let r = st.r;
-    let half = (r - 1) / 2;
-    let (x0r, x0i) = (a_re[0], a_im[0]);
-    let (mut s_re, mut s_im) = (x0r, x0i);
-    for j in 1..=half {
-        let (ur, ui) = (add(a_re[j], a_re[r - j]), add(a_im[j], a_im[r - j]));
-        let (vr, vi) = (sub(a_re[j], a_re[r - j]), sub(a_im[j], a_im[r - j]));
-        s_re = add(s_re, ur);
-        s_im = add(s_im, ui);
-        a_re[j] = ur;
-        a_im[j] = ui;
-        a_re[r - j] = vr;
-        a_im[r - j] = vi;
-    }
-    b_re[0] = s_re;
-    b_im[0] = s_im;
-    for k in 1..=half {
-        let c = &st.cos[(k - 1) * half..][..half];
-        let sn = &st.sin[(k - 1) * half..][..half];
-        let (mut p_re, mut p_im) = (x0r, x0i);
-        let (mut q_re, mut q_im) = ([0.0f32; LANES], [0.0f32; LANES]);
-        for j in 0..half {
-            let (cj, sj) = (c[j], sn[j]);
-            p_re = add(p_re, scale(a_re[j + 1], cj));
-            p_im = add(p_im, scale(a_im[j + 1], cj));
-            q_re = add(q_re, scale(a_re[r - 1 - j], sj));
-            q_im = add(q_im, scale(a_im[r - 1 - j], sj));
-        }
-        // −i·(q_re + i·q_im) = q_im − i·q_re.
-        b_re[k] = add(p_re, q_im);
-        b_im[k] = sub(p_im, q_re);
-        b_re[r - k] = sub(p_re, q_im);
-        b_im[r - k] = add(p_im, q_re);
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The odd-radix pass with run-time radix and loop bounds, through scratch buffers (the
+    /// code `pass_odd_reg` replaced): the oracle of its bit-for-bit test.
+    #[inline(always)]
+    fn pass_odd(
+        st: &Stage,
+        [xr, xi]: [&[Lanes]; 2],
+        [yr, yi]: [&mut [Lanes]; 2],
+        [a_re, a_im, b_re, b_im]: [&mut [Lanes]; 4],
+    ) {
+        let (r, m, s) = (st.r, st.m, st.s);
+        let (a_re, a_im, b_re, b_im) = (
+            &mut a_re[..r],
+            &mut a_im[..r],
+            &mut b_re[..r],
+            &mut b_im[..r],
+        );
+        for p in 0..m {
+            let tw = &st.twiddles[p * (r - 1)..][..r - 1];
+            let (out_r, out_i) = (&mut yr[p * r * s..][..r * s], &mut yi[p * r * s..][..r * s]);
+            for q in 0..s {
+                for t in 0..r {
+                    a_re[t] = xr[q + s * (p + t * m)];
+                    a_im[t] = xi[q + s * (p + t * m)];
+                }
+                odd_dft(st, [a_re, a_im], [b_re, b_im]);
+                out_r[q] = b_re[0];
+                out_i[q] = b_im[0];
+                for u in 1..r {
+                    let [vr, vi] = if p == 0 {
+                        [b_re[u], b_im[u]]
+                    } else {
+                        twiddle([b_re[u], b_im[u]], tw[u - 1])
+                    };
+                    out_r[u * s + q] = vr;
+                    out_i[u * s + q] = vi;
+                }
+            }
+        }
+    }
+
+    /// The forward `r`-point DFT of `a` into `b` for odd `r`, through the symmetric sums
+    /// `u_j = a_j + a_{r−j}` and differences `v_j = a_j − a_{r−j}`:
+    /// `b_k = a_0 + Σ_j u_j·cos(2πjk/r) − i·Σ_j v_j·sin(2πjk/r)`, `b_{r−k}` with `+i`, terms in order
+    /// of `j`. The differences are kept in the upper half of `a` (`a_{r−j} ← v_j`, `a_j ← u_j`).
+    #[inline(always)]
+    fn odd_dft(st: &Stage, [a_re, a_im]: [&mut [Lanes]; 2], [b_re, b_im]: [&mut [Lanes]; 2]) {
+        let r = st.r;
+        let half = (r - 1) / 2;
+        let (x0r, x0i) = (a_re[0], a_im[0]);
+        let (mut s_re, mut s_im) = (x0r, x0i);
+        for j in 1..=half {
+            let (ur, ui) = (add(a_re[j], a_re[r - j]), add(a_im[j], a_im[r - j]));
+            let (vr, vi) = (sub(a_re[j], a_re[r - j]), sub(a_im[j], a_im[r - j]));
+            s_re = add(s_re, ur);
+            s_im = add(s_im, ui);
+            a_re[j] = ur;
+            a_im[j] = ui;
+            a_re[r - j] = vr;
+            a_im[r - j] = vi;
+        }
+        b_re[0] = s_re;
+        b_im[0] = s_im;
+        for k in 1..=half {
+            let c = &st.cos[(k - 1) * half..][..half];
+            let sn = &st.sin[(k - 1) * half..][..half];
+            let (mut p_re, mut p_im) = (x0r, x0i);
+            let (mut q_re, mut q_im) = ([0.0f32; LANES], [0.0f32; LANES]);
+            for j in 0..half {
+                let (cj, sj) = (c[j], sn[j]);
+                p_re = add(p_re, scale(a_re[j + 1], cj));
+                p_im = add(p_im, scale(a_im[j + 1], cj));
+                q_re = add(q_re, scale(a_re[r - 1 - j], sj));
+                q_im = add(q_im, scale(a_im[r - 1 - j], sj));
+            }
+            // −i·(q_re + i·q_im) = q_im − i·q_re.
+            b_re[k] = add(p_re, q_im);
+            b_im[k] = sub(p_im, q_re);
+            b_re[r - k] = sub(p_re, q_im);
+            b_im[r - k] = add(p_im, q_re);
+        }
+    }
 
     /// The f64 DFT of lane `l` (sign −1 forward, +1 inverse).
     fn dft(re: &[Lanes], im: &[Lanes], l: usize, k: usize, sign: f64) -> (f64, f64) {
@@ -466,14 +430,14 @@ mod tests {
 
     #[test]
     fn register_and_scratch_odd_passes_agree_bit_for_bit() {
-        // Radices 7 to 47 run `pass_odd_reg`; the scratch pass `pass_odd` does the same float
-        // operations in the same order, so every output bit must agree. n = 53·r puts the
-        // radix-r pass first, with twiddles (m = 53).
+        // Every odd radix runs `pass_odd_reg`; the scratch pass `pass_odd` (run-time radix)
+        // does the same float operations in the same order, so every output bit must agree.
+        // n = 53·r (r² from 53 on) puts the radix-r pass first, with twiddles.
         fn check<const R: usize>() {
-            let n = 53 * R;
+            let n = if R < 53 { 53 * R } else { R * R };
             let fft = LaneFft::new(n).expect("supported length");
             let st = &fft.stages[0];
-            assert_eq!((st.r, st.m), (R, 53));
+            assert_eq!((st.r, st.m), (R, n / R));
             let (re, im) = signal(n);
             let zero = || vec![[0.0f32; LANES]; n];
             let (mut y1r, mut y1i, mut y2r, mut y2i) = (zero(), zero(), zero(), zero());
@@ -488,6 +452,8 @@ mod tests {
             assert_eq!(bits(&y1i), bits(&y2i), "radix {R}, im");
             assert!(y1r.iter().flatten().any(|&x| x != 0.0));
         }
+        check::<3>();
+        check::<5>();
         check::<7>();
         check::<11>();
         check::<13>();
@@ -500,6 +466,9 @@ mod tests {
         check::<41>();
         check::<43>();
         check::<47>();
+        check::<53>();
+        check::<59>();
+        check::<61>();
     }
 
     #[test]
