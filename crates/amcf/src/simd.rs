@@ -91,6 +91,62 @@ pub(crate) fn interleave8_u8(rows: [&[u8]; 8], out: &mut [u8]) {
     }
 }
 
+/// [`interleave8_u8`] with AVX2, 32 values per step: the same byte transpose.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub(crate) unsafe fn interleave8_u8_avx2(rows: [&[u8]; 8], out: &mut [u8]) {
+    use arch::*;
+    let n = rows[0].len();
+    let rows = rows.map(|r| &r[..n]);
+    let out = &mut out[..8 * n];
+    let full = n - n % 32;
+    let src = rows.map(|r| r.as_ptr());
+    let dst = out.as_mut_ptr();
+    for i in (0..full).step_by(32) {
+        // SAFETY: every load reads the 32 bytes i..i + 32 of a row (i + 32 <= n, the rows hold
+        // n bytes) and every store writes 32 of the 256 bytes 8i..8i + 256 of `out` (8n bytes).
+        unsafe {
+            let r: [__m256i; 8] = std::array::from_fn(|j| _mm256_loadu_si256(src[j].add(i).cast()));
+            // In each 128-bit half the network of `interleave8_u8`: the low halves hold values
+            // i..i + 16, the high halves values i + 16..i + 32.
+            let p8: [__m256i; 8] = std::array::from_fn(|k| {
+                let (a, b) = (r[2 * (k % 4)], r[2 * (k % 4) + 1]);
+                if k < 4 {
+                    _mm256_unpacklo_epi8(a, b)
+                } else {
+                    _mm256_unpackhi_epi8(a, b)
+                }
+            });
+            for h in 0..2 {
+                let (ab, cd, ef, gh) = (p8[4 * h], p8[4 * h + 1], p8[4 * h + 2], p8[4 * h + 3]);
+                let q = [
+                    _mm256_unpacklo_epi16(ab, cd),
+                    _mm256_unpackhi_epi16(ab, cd),
+                    _mm256_unpacklo_epi16(ef, gh),
+                    _mm256_unpackhi_epi16(ef, gh),
+                ];
+                let v = [
+                    _mm256_unpacklo_epi32(q[0], q[2]),
+                    _mm256_unpackhi_epi32(q[0], q[2]),
+                    _mm256_unpacklo_epi32(q[1], q[3]),
+                    _mm256_unpackhi_epi32(q[1], q[3]),
+                ];
+                // v[m]'s halves: values 8h + 2m, 8h + 2m + 1 of each group of sixteen.
+                for m in (0..4).step_by(2) {
+                    let lo = _mm256_permute2x128_si256::<0x20>(v[m], v[m + 1]);
+                    let hi = _mm256_permute2x128_si256::<0x31>(v[m], v[m + 1]);
+                    _mm256_storeu_si256(dst.add(8 * i + 64 * h + 16 * m).cast(), lo);
+                    _mm256_storeu_si256(dst.add(8 * i + 128 + 64 * h + 16 * m).cast(), hi);
+                }
+            }
+        }
+    }
+    interleave8_u8(rows.map(|r| &r[full..]), &mut out[8 * full..]);
+}
+
 /// Four `f32` lanes.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct F32x4(
@@ -469,7 +525,7 @@ mod tests {
 
     #[test]
     fn interleave8_is_a_transpose() {
-        for n in [0usize, 3, 16, 37, 64] {
+        for n in [0usize, 3, 16, 37, 64, 95, 96, 113] {
             let rows: Vec<Vec<u8>> = (0..8)
                 .map(|j| (0..n).map(|i| (i * 7 + j * 61) as u8).collect())
                 .collect();
@@ -480,6 +536,13 @@ mod tests {
                 for j in 0..8 {
                     assert_eq!(out[8 * i + j], rows[j][i], "n {n} value {i} row {j}");
                 }
+            }
+            #[cfg(target_arch = "x86_64")]
+            if std::is_x86_feature_detected!("avx2") {
+                let mut wide = vec![0u8; 8 * n];
+                // SAFETY: the CPU supports AVX2.
+                unsafe { interleave8_u8_avx2(r, &mut wide) };
+                assert_eq!(wide, out, "n {n}: AVX2");
             }
         }
     }

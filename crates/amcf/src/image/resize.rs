@@ -53,6 +53,26 @@ pub(crate) trait RowSource {
     fn row_key(&self, y: usize) -> usize {
         y
     }
+    /// Row `y` as a run of pixels with its first pixel repeated `left` times before it and its
+    /// last pixel `right` times after it (a crop overhanging the frame's sides), so that the
+    /// run can be borrowed where [`RowSource::row`] would assemble the row. Every row of a
+    /// source has the same `left` and `right`.
+    fn row_runs<'a>(&'a self, y: usize, buf: &'a mut Vec<u8>) -> RowRuns<'a> {
+        RowRuns {
+            left: 0,
+            mid: self.row(y, buf),
+            right: 0,
+        }
+    }
+}
+
+/// A row of pixels as `left` copies of the first pixel of `mid`, `mid`, and `right` copies of its
+/// last pixel ([`RowSource::row_runs`]); `mid` is not empty.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct RowRuns<'a> {
+    pub(crate) left: usize,
+    pub(crate) mid: &'a [u8],
+    pub(crate) right: usize,
 }
 
 impl RowSource for ImageBuf<u8> {
@@ -87,124 +107,95 @@ struct Tap {
     one_tap: bool,
 }
 
-/// The fractional INTER_AREA column table of one RGB geometry laid out for AVX2 gathers: output
-/// columns in groups of eight (one per lane), each column's terms `(pixel, alpha)` in table
-/// order, padded to the longest column with terms of weight 0 (adding `+0` to a sum of
-/// non-negative terms changes no bit). Term `t` of group `g` is entry `g·taps + t`.
+/// The fractional INTER_AREA tables of one RGB geometry laid out for the eight-rows kernel
+/// ([`Resizer::area_frac_rgb_avx2`]).
+///
+/// Columns: grouped by their number of terms, so that each group runs a loop of fixed length.
+/// Class `(taps, c0, c1)` holds the output columns `cols[c0..c1]`; its `i`-th column's terms
+/// are entries `o + i·taps .. o + (i + 1)·taps` of `offsets` and `alphas` in table order, where
+/// `o` is the sum of `taps·(c1 − c0)` over the classes before it, and `offset = 24·pixel` is
+/// the pixel's place in a block of eight interleaved source rows.
+///
+/// Rows: the vertical step of every source row, as [`area_row_boundary`] decides it.
 #[derive(Debug, Default)]
 #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
-struct AreaGather {
-    groups: usize,
-    taps: usize,
-    /// Byte offsets of the terms' pixels in a source row (one before for the row's last pixel,
-    /// whose 4-byte load would pass the row's end).
-    offsets: Vec<[i32; 8]>,
-    /// Right shifts (0 or 8 bits) that bring a loaded pixel's red byte to the bottom.
-    shifts: Vec<[i32; 8]>,
-    alphas: Vec<[f32; 8]>,
-    /// Bytes a source row must hold: the largest offset + 4.
-    row_needs: usize,
+struct AreaTaps {
+    classes: Vec<(usize, usize, usize)>,
+    cols: Vec<u32>,
+    offsets: Vec<u32>,
+    alphas: Vec<f32>,
+    rows: Vec<RowStep>,
+    /// The largest offset + 24 (the values a block must hold).
+    needs: usize,
+}
+
+/// What source row `sy` does to the output in the fractional INTER_AREA fold.
+#[derive(Clone, Copy, Debug)]
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+enum RowStep {
+    /// The row lies inside the current output row: `carry += acc`.
+    Add,
+    /// The row completes output row `dy` (written only if `dy < dst_h`): with `negligible`,
+    /// `out = carry + acc` and `carry = 0`; else `out = carry + acc·(1 − beta)` and
+    /// `carry = acc·beta` ([`emit_area_row`]).
+    Emit {
+        dy: usize,
+        beta: f32,
+        negligible: bool,
+    },
 }
 
 #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
-impl AreaGather {
-    /// Rebuilds the tables for RGB rows of `src_w` pixels from the column table, reusing the
-    /// buffers.
-    fn rebuild(&mut self, runs: &[AreaRun], starts: &[usize], src_w: usize) {
+impl AreaTaps {
+    /// Rebuilds the tables from the column runs and the vertical geometry, reusing the buffers.
+    fn rebuild(&mut self, runs: &[AreaRun], starts: &[usize], src_h: usize, scale_y: f32) {
         let dst_w = starts.len().saturating_sub(1);
         let terms = |dx: usize| {
             runs[starts[dx]..starts[dx + 1]]
                 .iter()
                 .flat_map(|r| (r.src..r.src + r.len).map(move |p| (p, r.alpha)))
         };
-        let taps = (0..dst_w).map(|dx| terms(dx).count()).max().unwrap_or(0);
-        let groups = dst_w.div_ceil(8);
-        let g = self;
-        (g.groups, g.taps) = (groups, taps);
-        for v in [&mut g.offsets, &mut g.shifts] {
-            v.clear();
-            v.resize(groups * taps, [0; 8]);
-        }
-        g.alphas.clear();
-        g.alphas.resize(groups * taps, [0.0; 8]);
-        let row_len = 3 * src_w;
-        for dx in 0..dst_w {
-            let (grp, lane) = (dx / 8, dx % 8);
-            let mut last = 0;
-            let mut t = 0;
-            for (p, alpha) in terms(dx) {
-                g.set(grp * taps + t, lane, p, alpha, row_len);
-                last = p;
-                t += 1;
-            }
-            for t in t..taps {
-                g.set(grp * taps + t, lane, last, 0.0, row_len);
-            }
-        }
-        g.row_needs = g
-            .offsets
-            .iter()
-            .flatten()
-            .map(|&o| o as usize + 4)
-            .max()
-            .unwrap_or(0);
-    }
-
-    fn set(&mut self, i: usize, lane: usize, pixel: usize, alpha: f32, row_len: usize) {
-        let off = 3 * pixel;
-        let (off, shift) = if off + 4 > row_len {
-            (off - 1, 8)
-        } else {
-            (off, 0)
-        };
-        self.offsets[i][lane] = off as i32;
-        self.shifts[i][lane] = shift;
-        self.alphas[i][lane] = alpha;
-    }
-
-    /// Columns including the padding of the last group.
-    fn padded_width(&self) -> usize {
-        8 * self.groups
-    }
-
-    /// The column sums of one RGB source row into `acc`, planar: channel `c` of column `dx` at
-    /// `c·padded_width + dx`.
-    ///
-    /// # Safety
-    /// The CPU must support AVX2; `row` must be a row of the geometry's width (every offset + 4
-    /// lies inside it) and `acc` hold `3·padded_width` values.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    unsafe fn sums(&self, row: &[u8], acc: &mut [f32]) {
-        use std::arch::x86_64::*;
-        let wp = self.padded_width();
-        assert!(acc.len() == 3 * wp);
-        assert!(self.row_needs <= row.len());
-        let byte = _mm256_set1_epi32(0xff);
-        let base = row.as_ptr().cast::<i32>();
-        for g in 0..self.groups {
-            let mut sum = [_mm256_setzero_ps(); 3];
-            for t in g * self.taps..(g + 1) * self.taps {
-                // SAFETY: every offset + 4 lies inside `row` (checked above: `row_needs` bounds
-                // them all), and the tables hold `groups·taps` entries.
-                unsafe {
-                    let off = _mm256_loadu_si256(self.offsets.as_ptr().add(t).cast());
-                    let sh = _mm256_loadu_si256(self.shifts.as_ptr().add(t).cast());
-                    let alpha = _mm256_loadu_ps(self.alphas.as_ptr().add(t).cast());
-                    let px = _mm256_srlv_epi32(_mm256_i32gather_epi32::<1>(base, off), sh);
-                    let ch = [
-                        _mm256_and_si256(px, byte),
-                        _mm256_and_si256(_mm256_srli_epi32::<8>(px), byte),
-                        _mm256_and_si256(_mm256_srli_epi32::<16>(px), byte),
-                    ];
-                    for (v, c) in sum.iter_mut().zip(ch) {
-                        *v = _mm256_add_ps(*v, _mm256_mul_ps(_mm256_cvtepi32_ps(c), alpha));
-                    }
+        let count = |dx: usize| terms(dx).count();
+        self.classes.clear();
+        self.cols.clear();
+        self.offsets.clear();
+        self.alphas.clear();
+        self.needs = 0;
+        // Classes in order of first appearance; each pass collects one term count.
+        let mut done = 0;
+        while done < dst_w {
+            let Some(taps) = (0..dst_w)
+                .map(count)
+                .find(|&n| self.classes.iter().all(|c| c.0 != n))
+            else {
+                break;
+            };
+            let c0 = self.cols.len();
+            for dx in (0..dst_w).filter(|&dx| count(dx) == taps) {
+                self.cols.push(dx as u32);
+                for (p, alpha) in terms(dx) {
+                    self.offsets.push((3 * BLOCK8 * p) as u32);
+                    self.alphas.push(alpha);
+                    self.needs = self.needs.max(3 * BLOCK8 * (p + 1));
                 }
             }
-            for (c, v) in sum.iter().enumerate() {
-                // SAFETY: values c·wp + 8g .. + 8 lie inside `acc` (3·wp values).
-                unsafe { _mm256_storeu_ps(acc.as_mut_ptr().add(c * wp + 8 * g), *v) };
+            self.classes.push((taps, c0, self.cols.len()));
+            done = self.cols.len();
+        }
+        self.rows.clear();
+        let mut dy = 0;
+        for sy in 0..src_h {
+            let boundary = (dy + 1) as f32 * scale_y;
+            if boundary > (sy + 1) as f32 && sy + 1 != src_h {
+                self.rows.push(RowStep::Add);
+            } else {
+                let beta = ((sy + 1) as f32 - boundary).max(0.0);
+                self.rows.push(RowStep::Emit {
+                    dy,
+                    beta,
+                    negligible: f64::from(beta.abs()) < 1e-3,
+                });
+                dy += 1;
             }
         }
     }
@@ -391,15 +382,12 @@ pub struct Resizer {
     hgroups: HGroups,
     #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     hgroups_built: bool,
-    /// Fractional area RGB path (AVX2): the column table as gathers, for the geometry in
-    /// `geometry` when `area_gather_built`.
+    /// Fractional area RGB path (AVX2): the tables of the eight-rows kernel, for the geometry
+    /// in `geometry` when `area_taps_built`.
     #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
-    area_gather: AreaGather,
+    area_taps: AreaTaps,
     #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
-    area_gather_built: bool,
-    /// Fractional area RGB path (AVX2): an output row in planar `uint8`, before interleaving.
-    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
-    planar_u8: Vec<u8>,
+    area_taps_built: bool,
     /// Linear float path: horizontally filtered source rows.
     rows_f: [Vec<f32>; 2],
     /// Fractional area path: the current source row's column sums (OpenCV's `buf`).
@@ -419,7 +407,8 @@ pub struct Resizer {
     block: Vec<f32>,
     /// RGB fractional area path: the block's column sums, `[value][row]`.
     block_acc: Vec<f32>,
-    /// RGB fractional area path: the block's column sums, one row after the other.
+    /// RGB fractional area path: the block's column sums, one row after the other (AVX2: the
+    /// one row of a block of a repeated row, kept for the blocks that repeat it).
     block_rows: Vec<f32>,
 }
 
@@ -427,9 +416,6 @@ pub struct Resizer {
 const BLOCK: usize = 4;
 /// Source rows per block of the AVX2 RGB fractional-area kernel.
 const BLOCK8: usize = 8;
-/// Shrink factors (source over output width) from which the AVX2 RGB fractional-area resize
-/// takes blocks of source rows instead of gathers (measured with the `subwindow` benchmarks).
-const GATHER_MAX_SHRINK: usize = 6;
 
 /// `cvRound` of a float32 (SSE2 `cvtss2si`: half to even), saturated to `uint8`.
 ///
@@ -661,7 +647,7 @@ impl Resizer {
             return self.path;
         }
         self.hgroups_built = false;
-        self.area_gather_built = false;
+        self.area_taps_built = false;
         let path = if (g.src_h, g.src_w) == (g.dst_h, g.dst_w) {
             Path::Copy
         } else {
@@ -860,16 +846,8 @@ impl Resizer {
     fn area_frac_rgb<S: RowSource>(&mut self, src: &S, dst: &mut ImageBuf<u8>) {
         #[cfg(target_arch = "x86_64")]
         if crate::simd::use_avx2() {
-            // Gathers pay off where the columns have few terms each (the partial terms at
-            // their edges are then a large share); strong shrinks take the row blocks.
             // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
-            return unsafe {
-                if src.size_hw()[1] < GATHER_MAX_SHRINK * dst.width {
-                    self.area_frac_rgb_avx2(src, dst)
-                } else {
-                    self.area_frac_rgb_rows8_avx2(src, dst)
-                }
-            };
+            return unsafe { self.area_frac_rgb_avx2(src, dst) };
         }
         let [src_h, src_w] = src.size_hw();
         let row_len = dst.width * 3;
@@ -952,19 +930,24 @@ impl Resizer {
         }
     }
 
-    /// [`Resizer::area_frac_rgb`] with [`BLOCK8`] source rows per block, one per AVX2 lane: the
-    /// rows' bytes are interleaved (`[value][row]`), widened to float32 where they are used, and
-    /// each lane performs the one-row code's multiplies and adds in its order (no FMA).
+    /// [`Resizer::area_frac_rgb`] with eight source rows per block, one per AVX2 lane
+    /// ([`AreaTaps`]): the rows' bytes are interleaved (`[value][row]`) and widened to float32
+    /// where they are used, each lane performs the one-row code's multiplies and adds in its
+    /// order (no FMA), and the column sums, eight values × eight rows at a time, are transposed
+    /// in registers and folded into the output rows with the one-row code's vertical operations.
+    /// A block of one repeated row (a replicated border) after the same block reuses its sums.
     ///
     /// # Safety
     /// The CPU must support AVX2.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn area_frac_rgb_rows8_avx2<S: RowSource>(&mut self, src: &S, dst: &mut ImageBuf<u8>) {
+    unsafe fn area_frac_rgb_avx2<S: RowSource>(&mut self, src: &S, dst: &mut ImageBuf<u8>) {
         use std::arch::x86_64::*;
         const B: usize = BLOCK8;
         let [src_h, src_w] = src.size_hw();
-        let row_len = dst.width * 3;
+        let dst_w = dst.width;
+        let nv = 3 * dst_w;
+        let chunks = nv.div_ceil(8);
         let Resizer {
             area_x,
             area_starts,
@@ -974,150 +957,85 @@ impl Resizer {
             block_u8,
             block_acc,
             block_rows,
+            area_taps,
+            area_taps_built,
             ..
         } = self;
+        if !*area_taps_built {
+            area_taps.rebuild(area_x, area_starts, src_h, *area_scale_y);
+            *area_taps_built = true;
+        }
+        let tab = &*area_taps;
+        assert!(tab.cols.len() == dst_w && tab.rows.len() == src_h);
         carry.clear();
-        carry.resize(row_len, 0.0);
+        carry.resize(8 * chunks, 0.0);
         block_u8.resize(B * 3 * src_w, 0);
-        block_acc.resize(B * row_len, 0.0);
-        block_rows.resize(B * row_len, 0.0);
-        let mut dy = 0usize;
+        // `[value][row]`, padded to whole chunks of eight values (the padding stays 0).
+        block_acc.clear();
+        block_acc.resize(B * 8 * chunks, 0.0);
+        block_rows.resize(8 * chunks, 0.0);
+        assert!(tab.needs <= block_u8.len());
+        let dst_h = dst.height;
         let mut prev_keys = None;
         for sy in (0..src_h).step_by(B) {
             // A short last block repeats its last row in the unused lanes.
             let y = |k: usize| (sy + k).min(src_h - 1);
-            // A block of the same rows as the last one (a replicated border) has its sums.
             let keys: [usize; B] = std::array::from_fn(|k| src.row_key(y(k)));
-            if prev_keys != Some(keys) {
-                prev_keys = Some(keys);
-                {
-                    let [b0, b1, b2, b3, b4, b5, b6, b7] = &mut *block_bufs;
-                    let rows = [
-                        src.row(y(0), b0),
-                        src.row(y(1), b1),
-                        src.row(y(2), b2),
-                        src.row(y(3), b3),
-                        src.row(y(4), b4),
-                        src.row(y(5), b5),
-                        src.row(y(6), b6),
-                        src.row(y(7), b7),
-                    ];
-                    crate::simd::interleave8_u8(rows, block_u8);
-                }
-                for (a, range) in block_acc
-                    .chunks_exact_mut(3 * B)
-                    .zip(area_starts.windows(2))
-                {
-                    let mut sum = [_mm256_setzero_ps(); 3];
-                    for r in &area_x[range[0]..range[1]] {
-                        let alpha = _mm256_set1_ps(r.alpha);
-                        let px = &block_u8[3 * B * r.src..3 * B * (r.src + r.len)];
-                        let mut q = px.as_ptr();
-                        for _ in 0..r.len {
-                            for (c, v) in sum.iter_mut().enumerate() {
-                                // SAFETY: `px` holds 3·8 bytes per pixel of the run; this
-                                // reads bytes 8c..8c + 8 of the current pixel's 24.
-                                let b = _mm_loadl_epi64(q.add(B * c).cast());
-                                let f = _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(b));
-                                *v = _mm256_add_ps(*v, _mm256_mul_ps(f, alpha));
+            // A block of one row repeated (a replicated border) after the same block has its
+            // sums: the row kept in `block_rows`.
+            let uniform = keys.iter().all(|&k| k == keys[0]);
+            let reuse = uniform && prev_keys == Some(keys);
+            prev_keys = Some(keys);
+            if !reuse {
+                interleave_block(src, std::array::from_fn(y), block_bufs, block_u8);
+                area_columns_u8(tab, block_u8, block_acc);
+            }
+            let steps = &tab.rows[sy..(sy + B).min(src_h)];
+            for k in 0..chunks {
+                // Rows j of values 8k .. 8k + 8: transposed from `[value][row]`, or the kept row.
+                let r: [__m256; 8] = if reuse {
+                    // SAFETY: chunk k of the kept row lies inside block_rows (8·chunks values).
+                    [_mm256_loadu_ps(block_rows.as_ptr().add(8 * k)); 8]
+                } else {
+                    // SAFETY: chunk k's 64 values lie inside block_acc (8·8·chunks values).
+                    let m: [__m256; 8] = std::array::from_fn(|i| {
+                        _mm256_loadu_ps(block_acc.as_ptr().add(64 * k + 8 * i))
+                    });
+                    let r = transpose8_ps(m);
+                    if uniform {
+                        // SAFETY: as above, for block_rows' 8·chunks values.
+                        _mm256_storeu_ps(block_rows.as_mut_ptr().add(8 * k), r[0]);
+                    }
+                    r
+                };
+                // SAFETY: carry holds 8·chunks values.
+                let mut c = _mm256_loadu_ps(carry.as_ptr().add(8 * k));
+                for (&step, &a) in steps.iter().zip(&r) {
+                    match step {
+                        RowStep::Add => c = _mm256_add_ps(c, a),
+                        RowStep::Emit {
+                            dy,
+                            beta,
+                            negligible,
+                        } => {
+                            let o;
+                            if negligible {
+                                o = _mm256_add_ps(c, a);
+                                c = _mm256_setzero_ps();
+                            } else {
+                                o = _mm256_add_ps(c, _mm256_mul_ps(a, _mm256_set1_ps(1.0 - beta)));
+                                c = _mm256_mul_ps(a, _mm256_set1_ps(beta));
                             }
-                            q = q.add(3 * B);
-                        }
-                    }
-                    let a = &mut a[..3 * B];
-                    for (c, v) in sum.iter().enumerate() {
-                        // SAFETY: `a` holds 3·8 values; this writes values 8c..8c + 8.
-                        _mm256_storeu_ps(a.as_mut_ptr().add(B * c), *v);
-                    }
-                }
-                // `[value][row]` back to rows, 4 values × 4 rows at a time.
-                let whole = row_len - row_len % 4;
-                for k in (0..whole).step_by(4) {
-                    for half in 0..2 {
-                        let m = std::array::from_fn(|i| {
-                            F32x4::load(&block_acc[B * (k + i) + 4 * half..])
-                        });
-                        for (j, v) in F32x4::transpose4(m).iter().enumerate() {
-                            v.store(&mut block_rows[(4 * half + j) * row_len + k..]);
+                            if dy < dst_h {
+                                let n = (nv - 8 * k).min(8);
+                                let at = dy * nv + 8 * k;
+                                store_u8_rounded(o, &mut dst.data[at..at + n]);
+                            }
                         }
                     }
                 }
-                for k in whole..row_len {
-                    for j in 0..B {
-                        block_rows[j * row_len + k] = block_acc[B * k + j];
-                    }
-                }
+                _mm256_storeu_ps(carry.as_mut_ptr().add(8 * k), c);
             }
-            for (k, acc) in block_rows.chunks_exact(row_len).enumerate() {
-                if sy + k < src_h {
-                    dy = fold_area_row(sy + k, src_h, acc, carry, dy, *area_scale_y, dst);
-                }
-            }
-        }
-    }
-
-    /// [`Resizer::area_frac_rgb`] one source row at a time, eight output columns per AVX2 lane
-    /// group ([`AreaGather`]): each lane adds its column's terms `pixel·alpha` in the table's
-    /// order, as the one-row code does (no FMA); the column sums are kept planar and
-    /// interleaved when an output row is written. Rows whose key repeats (a replicated border)
-    /// keep the sums of the last row.
-    ///
-    /// # Safety
-    /// The CPU must support AVX2.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    unsafe fn area_frac_rgb_avx2<S: RowSource>(&mut self, src: &S, dst: &mut ImageBuf<u8>) {
-        let [src_h, src_w] = src.size_hw();
-        let dst_w = dst.width;
-        let Resizer {
-            area_x,
-            area_starts,
-            area_scale_y,
-            acc,
-            carry,
-            row_buf,
-            area_gather,
-            area_gather_built,
-            planar_u8,
-            ..
-        } = self;
-        if !*area_gather_built {
-            area_gather.rebuild(area_x, area_starts, src_w);
-            *area_gather_built = true;
-        }
-        let gather = &*area_gather;
-        let wp = gather.padded_width();
-        acc.clear();
-        acc.resize(3 * wp, 0.0);
-        carry.clear();
-        carry.resize(3 * wp, 0.0);
-        planar_u8.clear();
-        planar_u8.resize(3 * wp, 0);
-        let row_len = 3 * dst_w;
-        let scale_y = *area_scale_y;
-        let mut dy = 0usize;
-        let mut held = None;
-        for sy in 0..src_h {
-            let key = src.row_key(sy);
-            if held != Some(key) {
-                // SAFETY: the CPU supports AVX2 (this function's contract); the row is one
-                // of the geometry's `src_w` pixels and `acc` holds 3·wp values.
-                unsafe { gather.sums(src.row(sy, row_buf), acc) };
-                held = Some(key);
-            }
-            let Some(beta) = area_row_boundary(sy, src_h, acc, carry, dy, scale_y) else {
-                continue;
-            };
-            // fold_area_row's output step on the planar sums, then interleaved.
-            if let Some(out) = dst.data.get_mut(dy * row_len..(dy + 1) * row_len) {
-                emit_area_row(acc, carry, beta, planar_u8);
-                let (r, rest) = planar_u8.split_at(wp);
-                let (g, b) = rest.split_at(wp);
-                for (((o, &r), &g), &b) in out.chunks_exact_mut(3).zip(r).zip(g).zip(b) {
-                    o.copy_from_slice(&[r, g, b]);
-                }
-            }
-            dy += 1;
         }
     }
 
@@ -1177,6 +1095,201 @@ impl Resizer {
                 _ => box_sums_dyn(colsum, kx, cn, scale, out),
             }
         }
+    }
+}
+
+/// Rows `ys` of an RGB source interleaved into `block` (`[value][row]`, 24 bytes per pixel): the
+/// rows' pixel runs straight from the source, their repeated border pixels copied afterwards.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn interleave_block<S: RowSource>(
+    src: &S,
+    ys: [usize; BLOCK8],
+    bufs: &mut [Vec<u8>; BLOCK8],
+    block: &mut [u8],
+) {
+    const PX: usize = 3 * BLOCK8;
+    let w = src.size_hw()[1];
+    let [b0, b1, b2, b3, b4, b5, b6, b7] = bufs;
+    let runs = [
+        src.row_runs(ys[0], b0),
+        src.row_runs(ys[1], b1),
+        src.row_runs(ys[2], b2),
+        src.row_runs(ys[3], b3),
+        src.row_runs(ys[4], b4),
+        src.row_runs(ys[5], b5),
+        src.row_runs(ys[6], b6),
+        src.row_runs(ys[7], b7),
+    ];
+    let (left, right) = (runs[0].left, runs[0].right);
+    let n = runs[0].mid.len();
+    assert!(runs
+        .iter()
+        .all(|r| (r.left, r.mid.len(), r.right) == (left, n, right)));
+    assert!(n >= 3 && left + n / 3 + right == w && block.len() >= PX * w);
+    // SAFETY: the CPU supports AVX2 (this function's contract).
+    unsafe { crate::simd::interleave8_u8_avx2(runs.map(|r| r.mid), &mut block[PX * left..]) };
+    let (head, rest) = block.split_at_mut(PX * left);
+    let (first, _) = rest.split_at(PX);
+    for px in head.chunks_exact_mut(PX) {
+        px.copy_from_slice(first);
+    }
+    let end = PX * (left + n / 3);
+    let (body, tail) = block[..PX * w].split_at_mut(end);
+    let last = &body[end - PX..];
+    for px in tail.chunks_exact_mut(PX) {
+        px.copy_from_slice(last);
+    }
+}
+
+/// The column sums of a block of eight interleaved `uint8` rows (`[value][row]`) into `acc`
+/// (`[value][row]`, value `3·dx + c`): per lane, `0 + p·alpha + ...` over the column's terms in
+/// table order, in float32 without FMA (the one-row code's operations). Each class of columns
+/// runs with its number of terms as a constant where it is small.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn area_columns_u8(tab: &AreaTaps, block: &[u8], acc: &mut [f32]) {
+    assert!(tab.needs <= block.len() && 3 * BLOCK8 * tab.cols.len() <= acc.len());
+    assert!(tab.offsets.len() == tab.alphas.len());
+    let mut t0 = 0;
+    for &(taps, c0, c1) in &tab.classes {
+        let cols = &tab.cols[c0..c1];
+        let n = taps * cols.len();
+        assert!(t0 + n <= tab.offsets.len());
+        let (offs, alphas) = (&tab.offsets[t0..t0 + n], &tab.alphas[t0..t0 + n]);
+        t0 += n;
+        macro_rules! fixed {
+            ($($t:literal)*) => {
+                match taps {
+                    $($t => area_class_u8::<$t>(cols, offs, alphas, taps, block, acc),)*
+                    _ => area_class_u8::<0>(cols, offs, alphas, taps, block, acc),
+                }
+            };
+        }
+        // SAFETY: the CPU supports AVX2; every offset + 24 <= tab.needs <= block.len(), the
+        // class's terms are `taps` per column and its columns are < cols.len().
+        fixed!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20);
+    }
+}
+
+/// One class of [`area_columns_u8`]: `taps` terms per column, `T` of them as a constant (`T = 0`:
+/// the count is read at run time).
+///
+/// # Safety
+/// The CPU must support AVX2; `offs` and `alphas` hold `taps` entries per column of `cols`,
+/// every offset + 24 is at most `block.len()`, and `acc` holds 24 values per output column.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn area_class_u8<const T: usize>(
+    cols: &[u32],
+    offs: &[u32],
+    alphas: &[f32],
+    taps: usize,
+    block: &[u8],
+    acc: &mut [f32],
+) {
+    use std::arch::x86_64::*;
+    const B: usize = BLOCK8;
+    let taps = if T == 0 { taps } else { T };
+    let base = block.as_ptr();
+    let out = acc.as_mut_ptr();
+    for ((&dx, offs), alphas) in cols
+        .iter()
+        .zip(offs.chunks_exact(taps))
+        .zip(alphas.chunks_exact(taps))
+    {
+        let mut sum = [_mm256_setzero_ps(); 3];
+        for t in 0..taps {
+            let a = _mm256_set1_ps(alphas[t]);
+            // SAFETY: offset + 24 <= block.len() (the caller's contract); this reads the eight
+            // rows' bytes of the pixel's channel c.
+            let q = base.add(offs[t] as usize);
+            for (c, v) in sum.iter_mut().enumerate() {
+                let b = _mm_loadl_epi64(q.add(B * c).cast());
+                let f = _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(b));
+                *v = _mm256_add_ps(*v, _mm256_mul_ps(f, a));
+            }
+        }
+        for (c, v) in sum.iter().enumerate() {
+            // SAFETY: values (3dx + c)·8 .. + 8 lie inside `acc` (the caller's contract).
+            _mm256_storeu_ps(out.add(B * (3 * dx as usize + c)), *v);
+        }
+    }
+}
+
+/// The transpose of an 8×8 block of float32 (`m[i]` lane `j` → result `j` lane `i`).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn transpose8_ps(m: [std::arch::x86_64::__m256; 8]) -> [std::arch::x86_64::__m256; 8] {
+    use std::arch::x86_64::*;
+    let t: [__m256; 8] = std::array::from_fn(|i| {
+        let (a, b) = (m[2 * (i / 2)], m[2 * (i / 2) + 1]);
+        if i % 2 == 0 {
+            _mm256_unpacklo_ps(a, b)
+        } else {
+            _mm256_unpackhi_ps(a, b)
+        }
+    });
+    // t[0]: m0,m1 interleaved (lanes 0,1 | 4,5), t[1]: (2,3 | 6,7); t[2], t[3] for m2, m3, ...
+    let u = [
+        _mm256_shuffle_ps::<0x44>(t[0], t[2]),
+        _mm256_shuffle_ps::<0xEE>(t[0], t[2]),
+        _mm256_shuffle_ps::<0x44>(t[1], t[3]),
+        _mm256_shuffle_ps::<0xEE>(t[1], t[3]),
+        _mm256_shuffle_ps::<0x44>(t[4], t[6]),
+        _mm256_shuffle_ps::<0xEE>(t[4], t[6]),
+        _mm256_shuffle_ps::<0x44>(t[5], t[7]),
+        _mm256_shuffle_ps::<0xEE>(t[5], t[7]),
+    ];
+    [
+        _mm256_permute2f128_ps::<0x20>(u[0], u[4]),
+        _mm256_permute2f128_ps::<0x20>(u[1], u[5]),
+        _mm256_permute2f128_ps::<0x20>(u[2], u[6]),
+        _mm256_permute2f128_ps::<0x20>(u[3], u[7]),
+        _mm256_permute2f128_ps::<0x31>(u[0], u[4]),
+        _mm256_permute2f128_ps::<0x31>(u[1], u[5]),
+        _mm256_permute2f128_ps::<0x31>(u[2], u[6]),
+        _mm256_permute2f128_ps::<0x31>(u[3], u[7]),
+    ]
+}
+
+/// [`round_u8`] of the first `out.len()` (at most 8) lanes of `v`.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn store_u8_rounded(v: std::arch::x86_64::__m256, out: &mut [u8]) {
+    use std::arch::x86_64::*;
+    // Lane by lane this is `round_u8` for the finite non-negative values of the area sums: the
+    // conversion rounds half to even (the default rounding mode), and the packs saturate values
+    // above 255 to 255, as the clamp does.
+    debug_assert!({
+        let mut a = [0.0f32; 8];
+        _mm256_storeu_ps(a.as_mut_ptr(), v);
+        a.iter().all(|x| (0.0..8_388_608.0).contains(x))
+    });
+    let i = _mm256_cvtps_epi32(v);
+    let w = _mm_packs_epi32(_mm256_castsi256_si128(i), _mm256_extracti128_si256::<1>(i));
+    let b = _mm_packus_epi16(w, w);
+    if out.len() >= 8 {
+        // SAFETY: `out` holds at least the 8 bytes written.
+        _mm_storel_epi64(out.as_mut_ptr().cast(), b);
+    } else {
+        let mut bytes = [0u8; 8];
+        _mm_storel_epi64(bytes.as_mut_ptr().cast(), b);
+        out.copy_from_slice(&bytes[..out.len()]);
     }
 }
 
@@ -1799,11 +1912,14 @@ mod tests {
             (40, 36), // area, fractional near 1
             (41, 37), // copy
             (8, 7),   // area, fractional
-            (13, 8),  // area, fractional: one whole group of eight columns (AVX2 gathers)
-            (13, 9),  // … and a second group with one column
-            (13, 16), // … two whole groups
-            (6, 3),   // area, fractional, a strong shrink (AVX2 row blocks)
+            (13, 8),  // area, fractional: 24 values, three whole chunks of eight (AVX2)
+            (13, 9),  // … and a partial chunk
+            (13, 16), // … six whole chunks
+            (6, 3),   // area, fractional, a strong shrink
             (30, 5),  // … in x only
+            (30, 2),  // … columns of 19 terms
+            (20, 1),  // … 37 terms (the run-time term count)
+            (33, 11), // 33 rows: four whole blocks of eight and one row
             (90, 50), // linear up
             (20, 60), // linear, down in y
         ];

@@ -6,7 +6,7 @@
 //! - `getSubwindow` (§3.5): `round(c + k − n/2)`, `k = 1..n`, MATLAB rounding (half away from zero);
 //! - `getScaleSubwindow` (§14): `floor(c) + k − floor(n/2)`.
 
-use super::resize::{Resizer, RowSource};
+use super::resize::{Resizer, RowRuns, RowSource};
 use super::{Frame, ImageBuf, PixelFormat};
 
 /// Which reference function's index rule a crop follows.
@@ -90,10 +90,25 @@ fn crop_and_resize(
 fn raw_index(rule: Rule, c: f64, k: usize, n: usize) -> i64 {
     match rule {
         // MATLAB evaluates `c + (1:n) - n/2` left to right.
-        Rule::Round => ((c + (k + 1) as f64) - n as f64 / 2.0).round() as i64,
+        Rule::Round => round_half_away((c + (k + 1) as f64) - n as f64 / 2.0),
         Rule::Floor => (c.floor() as i64)
             .saturating_add(k as i64 + 1)
             .saturating_sub((n / 2) as i64),
+    }
+}
+
+/// `x.round() as i64` (halves away from zero, saturating, NaN to 0) without a call into libm: the
+/// truncation is exact, and so is the fraction `x − trunc(x)` wherever `x` has one (|x| < 2^53).
+#[inline]
+fn round_half_away(x: f64) -> i64 {
+    let t = x as i64;
+    let f = x - t as f64;
+    if f >= 0.5 {
+        t.saturating_add(1)
+    } else if f <= -0.5 {
+        t.saturating_sub(1)
+    } else {
+        t
     }
 }
 
@@ -116,30 +131,48 @@ struct Crop<'a, 'f> {
     /// `Some(x0)` when the 0-based columns are `clamp(x0 + k, 0, fw − 1)`, as they almost always
     /// are; `None` when MATLAB's rounding breaks the pattern and columns are indexed one by one.
     run_start: Option<i64>,
+    /// The same for the rows.
+    row_start: Option<i64>,
 }
 
 impl<'a, 'f> Crop<'a, 'f> {
     fn new(frame: &'a Frame<'f>, rule: Rule, pos: [f64; 2], sz: [usize; 2]) -> Self {
-        let (w, fw) = (sz[1], frame.width());
-        // Verify the run pattern once per crop so that rows can be copied in runs.
-        let first = raw_index(rule, pos[1], 0, w);
-        let runs = (0..w).all(|k| {
-            axis_index(rule, pos[1], k, w, fw) == clamp_index(first.saturating_add(k as i64), fw)
-        });
+        // Verify the run pattern once per crop so that rows can be copied in runs and indexed
+        // without rounding.
+        let start = |c: f64, n: usize, len: usize| {
+            let first = raw_index(rule, c, 0, n);
+            (0..n)
+                .all(|k| {
+                    axis_index(rule, c, k, n, len)
+                        == clamp_index(first.saturating_add(k as i64), len)
+                })
+                .then(|| first.saturating_sub(1))
+        };
         Crop {
             frame,
             rule,
             pos,
             sz,
-            run_start: runs.then(|| first.saturating_sub(1)),
+            run_start: start(pos[1], sz[1], frame.width()),
+            row_start: start(pos[0], sz[0], frame.height()),
+        }
+    }
+
+    /// The 0-based frame row of crop row `r`.
+    #[inline]
+    fn frame_row(&self, r: usize) -> usize {
+        let fh = self.frame.height();
+        match self.row_start {
+            Some(y0) => (y0.saturating_add(r as i64)).clamp(0, fh as i64 - 1) as usize,
+            None => axis_index(self.rule, self.pos[0], r, self.sz[0], fh),
         }
     }
 
     /// Writes crop row `r` (`3·w` bytes) into `dst`.
     fn fill_row(&self, r: usize, dst: &mut [u8]) {
-        let [h, w] = self.sz;
-        let (fw, fh) = (self.frame.width(), self.frame.height());
-        let y = axis_index(self.rule, self.pos[0], r, h, fh);
+        let w = self.sz[1];
+        let fw = self.frame.width();
+        let y = self.frame_row(r);
         let src = self.frame.row(y);
         match self.run_start {
             Some(x0) => fill_row_runs(src, self.frame.format(), dst, x0, fw),
@@ -165,7 +198,7 @@ impl RowSource for Crop<'_, '_> {
         if let (Some(x0), PixelFormat::Rgb8) = (self.run_start, self.frame.format()) {
             // Wholly inside the frame: the frame's own bytes.
             if x0 >= 0 && (x0 as usize).saturating_add(w) <= self.frame.width() {
-                let y = axis_index(self.rule, self.pos[0], r, self.sz[0], self.frame.height());
+                let y = self.frame_row(r);
                 let x0 = x0 as usize;
                 return &self.frame.row(y)[3 * x0..3 * (x0 + w)];
             }
@@ -176,7 +209,45 @@ impl RowSource for Crop<'_, '_> {
     }
     fn row_key(&self, r: usize) -> usize {
         // Crop rows that clamp to the same frame row are the same bytes.
-        axis_index(self.rule, self.pos[0], r, self.sz[0], self.frame.height())
+        self.frame_row(r)
+    }
+    fn row_runs<'b>(&'b self, r: usize, buf: &'b mut Vec<u8>) -> RowRuns<'b> {
+        let (w, fw) = (self.sz[1], self.frame.width());
+        let (Some(x0), PixelFormat::Rgb8) = (self.run_start, self.frame.format()) else {
+            return RowRuns {
+                left: 0,
+                mid: self.row(r, buf),
+                right: 0,
+            };
+        };
+        // Columns clamp(x0 + k, 0, fw − 1): those left of the frame repeat its first pixel,
+        // those right of it its last; the rest is a run of the frame row.
+        let left = x0.saturating_neg().clamp(0, w as i64) as usize;
+        let right_start = (fw as i64).saturating_sub(x0).clamp(left as i64, w as i64) as usize;
+        let y = self.frame_row(r);
+        let row = &self.frame.row(y)[..3 * fw];
+        if right_start > left {
+            let x = (x0 + left as i64) as usize;
+            RowRuns {
+                left,
+                mid: &row[3 * x..3 * (x + right_start - left)],
+                right: w - right_start,
+            }
+        } else if left == w {
+            // Wholly left of the frame: its first pixel throughout.
+            RowRuns {
+                left: w - 1,
+                mid: &row[..3],
+                right: 0,
+            }
+        } else {
+            // Wholly right of the frame: its last pixel throughout.
+            RowRuns {
+                left: 0,
+                mid: &row[3 * (fw - 1)..],
+                right: w - 1,
+            }
+        }
     }
 }
 
@@ -288,6 +359,38 @@ mod tests {
         crop_replicated(frame, pos, sz, &mut out);
         assert_eq!(out.channels, 3);
         decode(&out)
+    }
+
+    #[test]
+    fn round_half_away_is_f64_round() {
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.5,
+            -1.5,
+            2.5,
+            -2.5,
+            0.49999999999999994,
+            -0.49999999999999994,
+            4503599627370495.5,
+            -4503599627370495.5,
+            9007199254740993.0,
+            1e19,
+            -1e19,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            f64::MAX,
+            f64::MIN,
+        ];
+        // Centres of every fraction a crop index sees: c + k − n/2 for c on a fine grid.
+        xs.extend((-4000..4000).map(|i| f64::from(i) * 0.125 + 0.0625 * f64::from(i % 3)));
+        xs.extend((0..1000).map(|i| 487.123_456_789 + f64::from(i) - 277.5));
+        for x in xs {
+            assert_eq!(round_half_away(x), x.round() as i64, "{x:e}");
+        }
     }
 
     #[test]
@@ -459,6 +562,8 @@ mod tests {
             ([6, 40], [14, 25]), // linear (dst_w > src_h), down in y
             ([9, 9], [9, 9]),    // copy
             ([3, 2], [40, 30]),  // larger than the frame
+            ([13, 9], [40, 30]), // … a fractional shrink of about 3, rows repeated in blocks
+            ([7, 10], [33, 41]), // … wider than the frame on both sides
         ];
         let positions = [
             [8.5, 11.0],
