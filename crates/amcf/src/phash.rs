@@ -2,8 +2,13 @@
 //! eqs. (4) and (5)).
 //!
 //! Only the top-left S×S block of the full-size orthonormal DCT-II (§17.5) is needed, so it is
-//! computed directly as `C_rows · X · C_colsᵀ` with S-row cosine tables, in f64 (§17.8).
+//! computed directly as `C_rows · X · C_colsᵀ` with S-row cosine tables, in f64 (§17.8), each
+//! axis through the cosines' symmetry `C[k][n − 1 − i] = (−1)^k · C[k][i]`: the even
+//! frequencies from the sums `x_i + x_{n−1−i}`, the odd ones from the differences, which halves
+//! the multiplies.
 
+use crate::features::gray::rgb2gray_image;
+#[cfg(test)]
 use crate::features::gray::{rgb2gray, rgb_pixels};
 use crate::image::ImageBuf;
 
@@ -31,11 +36,70 @@ fn dct_rows(s: usize, n: usize) -> Vec<f64> {
     t
 }
 
-/// `m` (`rows × cols`, row-major) transposed.
-fn transpose(m: &[f64], rows: usize, cols: usize) -> Vec<f64> {
-    (0..cols * rows)
-        .map(|i| m[(i % rows) * cols + i / rows])
-        .collect()
+/// Output columns that [`dot_block_rows`] keeps in registers together.
+const DOT_BLOCK: usize = 8;
+
+/// Rounds `n` up to whole blocks of [`dot_block_rows`].
+fn padded(n: usize) -> usize {
+    n.div_ceil(DOT_BLOCK) * DOT_BLOCK
+}
+
+/// The `s` lowest DCT-II frequencies of length `n` split by parity over the first half of the
+/// samples (the middle one of an odd length included): `even[i][k] = C[2k][i]`, `odd[i][k] =
+/// C[2k + 1][i]`, sample-major, each row padded with zeros to whole blocks of [`dot_block_rows`].
+#[derive(Debug, Clone)]
+struct HalfDct {
+    n: usize,
+    half: usize,
+    even: Vec<f64>,
+    odd: Vec<f64>,
+    /// Padded row lengths of `even` and `odd`.
+    ne: usize,
+    no: usize,
+}
+
+impl HalfDct {
+    fn new(s: usize, n: usize) -> Self {
+        let c = dct_rows(s, n);
+        let half = n.div_ceil(2);
+        let (ne, no) = (padded(s.div_ceil(2)), padded(s / 2));
+        let mut even = vec![0.0; half * ne];
+        let mut odd = vec![0.0; half * no];
+        for k in 0..s {
+            for i in 0..half {
+                let v = c[k * n + i];
+                if k % 2 == 0 {
+                    even[i * ne + k / 2] = v;
+                } else {
+                    odd[i * no + k / 2] = v;
+                }
+            }
+        }
+        HalfDct {
+            n,
+            half,
+            even,
+            odd,
+            ne,
+            no,
+        }
+    }
+
+    /// `sum[i] = x(i) + x(n − 1 − i)`, `dif[i] = x(i) − x(n − 1 − i)` for `i < n/2`, and the middle
+    /// sample of an odd length in both.
+    #[inline(always)]
+    fn fold(&self, x: &[f64], sum: &mut [f64], dif: &mut [f64]) {
+        let n = self.n;
+        for i in 0..n / 2 {
+            let (a, b) = (x[i], x[n - 1 - i]);
+            sum[i] = a + b;
+            dif[i] = a - b;
+        }
+        if n % 2 == 1 {
+            sum[n / 2] = x[n / 2];
+            dif[n / 2] = x[n / 2];
+        }
+    }
 }
 
 /// Precomputed DCT-II cosine tables for a fixed patch size and S, plus scratch (§9). Only the S lowest
@@ -45,14 +109,28 @@ pub struct PerceptualHash {
     height: usize,
     width: usize,
     s: usize,
-    /// `s × height` cosine table of the column transform.
-    c_rows: Vec<f64>,
-    /// `width × s` cosine table of the row transform (`c_cols[j][l]`: sample `j` of frequency `l`).
-    c_cols: Vec<f64>,
-    /// The gray patch, `height × width`.
+    /// The column transform's tables (over the patch's rows).
+    c_rows: HalfDct,
+    /// The row transform's tables (over the patch's columns).
+    c_cols: HalfDct,
+    /// The gray patch, `height × width`, as bytes and as float64.
+    gray_u8: Vec<u8>,
     gray: Vec<f64>,
-    /// `X · C_colsᵀ`, `height × s`.
+    /// A row's sums and differences (`c_cols.half` each).
+    row_sum: Vec<f64>,
+    row_dif: Vec<f64>,
+    /// A row's even and odd frequencies (padded).
+    row_even: Vec<f64>,
+    row_odd: Vec<f64>,
+    /// `X · C_colsᵀ`, `height × padded(s)` (the padding stays 0).
     tmp: Vec<f64>,
+    /// Sums and differences of `tmp`'s rows `i` and `height − 1 − i`, `c_rows.half × padded(s)`.
+    tmp_sum: Vec<f64>,
+    tmp_dif: Vec<f64>,
+    /// The column transform's coefficients of one frequency (`c_rows.half`).
+    coef: Vec<f64>,
+    /// One output row of the column transform, `padded(s)`.
+    out_row: Vec<f64>,
     /// The DCT block, `s × s`, DC at 0.
     block: Vec<f64>,
     /// Scratch copy of the block for the median.
@@ -62,16 +140,27 @@ pub struct PerceptualHash {
 impl PerceptualHash {
     /// Tables for `height × width` patches and an `s × s` block (S from [`hash_size`], §9).
     pub fn new(height: usize, width: usize, s: usize) -> Self {
+        let (c_rows, c_cols) = (HalfDct::new(s, height), HalfDct::new(s, width));
+        let sp = padded(s);
         PerceptualHash {
             height,
             width,
             s,
-            c_rows: dct_rows(s, height),
-            c_cols: transpose(&dct_rows(s, width), s, width),
+            gray_u8: vec![0; height * width],
             gray: vec![0.0; height * width],
-            tmp: vec![0.0; height * s],
+            row_sum: vec![0.0; c_cols.half],
+            row_dif: vec![0.0; c_cols.half],
+            row_even: vec![0.0; c_cols.ne],
+            row_odd: vec![0.0; c_cols.no],
+            tmp: vec![0.0; height * sp],
+            tmp_sum: vec![0.0; c_rows.half * sp],
+            tmp_dif: vec![0.0; c_rows.half * sp],
+            coef: vec![0.0; c_rows.half],
+            out_row: vec![0.0; sp],
             block: vec![0.0; s * s],
             sorted: vec![0.0; s * s],
+            c_rows,
+            c_cols,
         }
     }
 
@@ -115,29 +204,65 @@ impl PerceptualHash {
     /// The body of [`PerceptualHash::hash`] for a patch of the configured size.
     #[inline(always)]
     fn hash_body(&mut self, patch: &ImageBuf<u8>, bits: &mut Vec<u8>) {
-        let (h, w, s) = (self.height, self.width, self.s);
-        for (g, [r, gg, b]) in self.gray.iter_mut().zip(rgb_pixels(patch)) {
-            *g = f64::from(rgb2gray(r, gg, b));
+        let (w, s) = (self.width, self.s);
+        let sp = padded(s);
+        rgb2gray_image(patch, &mut self.gray_u8);
+        for (g, &v) in self.gray.iter_mut().zip(&self.gray_u8) {
+            *g = f64::from(v);
         }
-        // tmp[i][l] = Σ_j gray[i][j] · c_cols[j][l]: the row transform, S lowest frequencies. Each
-        // sum runs over j in order, as a dot product would (from -0.0, the neutral start of
-        // `Iterator::sum` for floats); blocks of sums advance together in registers.
+        // tmp[i][l] = Σ_j gray[i][j] · C_cols[l][j]: the row transform, S lowest frequencies.
+        let cc = &self.c_cols;
         for (g_row, t_row) in self
             .gray
             .chunks_exact(w.max(1))
-            .zip(self.tmp.chunks_exact_mut(s.max(1)))
+            .zip(self.tmp.chunks_exact_mut(sp.max(1)))
         {
-            t_row.fill(-0.0);
-            dot_block_rows(g_row, &self.c_cols, s, t_row);
+            cc.fold(g_row, &mut self.row_sum, &mut self.row_dif);
+            self.row_even.fill(0.0);
+            self.row_odd.fill(0.0);
+            dot_block_rows(&self.row_sum, &cc.even, cc.ne, &mut self.row_even);
+            dot_block_rows(&self.row_dif, &cc.odd, cc.no, &mut self.row_odd);
+            for (l, t) in t_row[..s].iter_mut().enumerate() {
+                *t = if l % 2 == 0 {
+                    self.row_even[l / 2]
+                } else {
+                    self.row_odd[l / 2]
+                };
+            }
         }
-        // block[k][l] = Σ_i c_rows[k][i] · tmp[i][l]: the column transform, i in order from 0.0.
-        for (c_row, out) in self
-            .c_rows
-            .chunks_exact(h.max(1))
-            .zip(self.block.chunks_exact_mut(s.max(1)))
-        {
-            out.fill(0.0);
-            dot_block_rows(c_row, &self.tmp, s, out);
+        // block[k][l] = Σ_i C_rows[k][i] · tmp[i][l]: the column transform, rows paired alike.
+        let cr = &self.c_rows;
+        let h = cr.n;
+        for i in 0..cr.half {
+            let (a, b) = (
+                &self.tmp[i * sp..(i + 1) * sp],
+                &self.tmp[(h - 1 - i) * sp..][..sp],
+            );
+            let su = &mut self.tmp_sum[i * sp..(i + 1) * sp];
+            let di = &mut self.tmp_dif[i * sp..(i + 1) * sp];
+            if 2 * i + 1 == h {
+                // The middle row of an odd height, in both.
+                su.copy_from_slice(a);
+                di.copy_from_slice(a);
+            } else {
+                for l in 0..sp {
+                    su[l] = a[l] + b[l];
+                    di[l] = a[l] - b[l];
+                }
+            }
+        }
+        for (k, out) in self.block.chunks_exact_mut(s.max(1)).enumerate() {
+            let (table, stride, rows) = if k % 2 == 0 {
+                (&cr.even, cr.ne, &self.tmp_sum)
+            } else {
+                (&cr.odd, cr.no, &self.tmp_dif)
+            };
+            for (i, c) in self.coef.iter_mut().enumerate() {
+                *c = table[i * stride + k / 2];
+            }
+            self.out_row.fill(0.0);
+            dot_block_rows(&self.coef, rows, sp, &mut self.out_row);
+            out.copy_from_slice(&self.out_row[..s]);
         }
         let median = median_of(&self.block, &mut self.sorted);
         bits.clear();
@@ -149,7 +274,7 @@ impl PerceptualHash {
 /// length `cols`), each sum taken over `j` in order, eight columns at a time in registers.
 #[inline(always)]
 fn dot_block_rows(a: &[f64], m: &[f64], cols: usize, out: &mut [f64]) {
-    const B: usize = 8;
+    const B: usize = DOT_BLOCK;
     let mut l0 = 0;
     while l0 + B <= out.len() {
         let mut acc: [f64; B] = out[l0..l0 + B].try_into().unwrap_or([0.0; B]);
@@ -267,6 +392,47 @@ mod tests {
         assert!((blk[0] - 100.0 * 48f64.sqrt()).abs() < 1e-10);
         assert!(blk[1..].iter().all(|v| v.abs() < 1e-10));
         assert_eq!(bits.len(), 16);
+    }
+
+    #[test]
+    fn symmetric_transform_equals_the_direct_dct() {
+        // The S×S block against the definition summed directly, odd and even sides.
+        for (h, w, s) in [
+            (7usize, 10usize, 5usize),
+            (8, 9, 8),
+            (1, 4, 1),
+            (13, 12, 12),
+        ] {
+            let data: Vec<u8> = (0..h * w * 3).map(|i| (i * 71 % 256) as u8).collect();
+            let img = ImageBuf {
+                height: h,
+                width: w,
+                channels: 3,
+                data,
+            };
+            let gray: Vec<f64> = rgb_pixels(&img)
+                .map(|[r, g, b]| f64::from(rgb2gray(r, g, b)))
+                .collect();
+            let (cr, cc) = (dct_rows(s, h), dct_rows(s, w));
+            let mut ph = PerceptualHash::new(h, w, s);
+            let mut bits = Vec::new();
+            ph.hash(&img, &mut bits);
+            for k in 0..s {
+                for l in 0..s {
+                    let mut want = 0.0;
+                    for i in 0..h {
+                        for j in 0..w {
+                            want += cr[k * h + i] * gray[i * w + j] * cc[l * w + j];
+                        }
+                    }
+                    let got = ph.dct_block()[k * s + l];
+                    assert!(
+                        (got - want).abs() < 1e-9,
+                        "{h}x{w} ({k},{l}): {got} vs {want}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]
