@@ -746,6 +746,8 @@ impl Resizer {
                 _ => hpass_u8_dyn(s, xtab, cn, out),
             }
         };
+        #[cfg(target_arch = "x86_64")]
+        let wide = crate::simd::use_avx2();
         // Rows are identified by their content key, so that replicated rows are filtered once.
         let mut held = [usize::MAX; 2];
         for (yt, out) in ytab.iter().zip(dst.data.chunks_exact_mut(row_len)) {
@@ -764,6 +766,12 @@ impl Resizer {
                 held[1] = k1;
             }
             let s1 = if k1 == k0 { &rows_i[0] } else { &rows_i[1] };
+            #[cfg(target_arch = "x86_64")]
+            if wide {
+                // SAFETY: the CPU supports AVX2 (checked by `use_avx2` above).
+                unsafe { vpass_u8_avx2(&rows_i[0], s1, yt.wi, out) };
+                continue;
+            }
             vpass_u8(&rows_i[0], s1, yt.wi, out);
         }
     }
@@ -1671,6 +1679,34 @@ fn vpass_u8(s0: &[i16], s1: &[i16], w: [i32; 2], out: &mut [u8]) {
     }
 }
 
+/// [`vpass_u8`] with AVX2, sixteen values per step (the same integer operations per value).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn vpass_u8_avx2(s0: &[i16], s1: &[i16], w: [i32; 2], out: &mut [u8]) {
+    use std::arch::x86_64::*;
+    let n = out.len().min(s0.len()).min(s1.len());
+    let lanes = n - n % 16;
+    // The weights are at most 2048, so they fit the 16-bit lanes.
+    let (v0, v1, two) = (
+        _mm256_set1_epi16(w[0] as i16),
+        _mm256_set1_epi16(w[1] as i16),
+        _mm256_set1_epi16(2),
+    );
+    for i in (0..lanes).step_by(16) {
+        // SAFETY: values i .. i + 16 lie inside s0, s1 and out (i + 16 <= n).
+        let a = _mm256_mulhi_epi16(_mm256_loadu_si256(s0.as_ptr().add(i).cast()), v0);
+        let b = _mm256_mulhi_epi16(_mm256_loadu_si256(s1.as_ptr().add(i).cast()), v1);
+        let v = _mm256_srai_epi16::<2>(_mm256_add_epi16(_mm256_add_epi16(a, b), two));
+        // Saturate to bytes; the lane-wise pack leaves values 0-7 and 8-15 in quadwords 0 and 2.
+        let p = _mm256_permute4x64_epi64::<0b1000>(_mm256_packus_epi16(v, v));
+        _mm_storeu_si128(out.as_mut_ptr().add(i).cast(), _mm256_castsi256_si128(p));
+    }
+    vpass_u8(&s0[lanes..n], &s1[lanes..n], w, &mut out[lanes..n]);
+}
+
 /// `resizeAreaFast_` on float32: the block is summed in row-major order, four values at a time
 /// (`sum += ((a + b) + c) + d`, then one by one), then multiplied by `1/area`.
 #[inline(always)]
@@ -1962,6 +1998,35 @@ mod tests {
             hpass_u8::<3>(&s, &xtab, &mut a);
             hpass_u8_rgb(&s, &xtab, &mut b);
             assert_eq!(a, b, "{src_w} -> {dst_w}");
+        }
+    }
+
+    /// The AVX2 vertical linear pass against the SSE2 one, over the range of the horizontal
+    /// pass's values (0..=32640) and of the weights (0..=2048), lengths around sixteen.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx2_vertical_pass_equals_the_sse2_one() {
+        if !std::is_x86_feature_detected!("avx2") {
+            eprintln!("skipped: this CPU has no AVX2");
+            return;
+        }
+        for n in [1usize, 15, 16, 17, 40, 333] {
+            let s0: Vec<i16> = (0..n).map(|i| ((i * 7919) % 32641) as i16).collect();
+            let s1: Vec<i16> = (0..n).map(|i| ((i * 104_729 + 5) % 32641) as i16).collect();
+            for w in [
+                [2048, 0],
+                [0, 2048],
+                [1024, 1024],
+                [1, 2047],
+                [1536, 512],
+                [700, 1348],
+            ] {
+                let (mut a, mut b) = (vec![0u8; n], vec![0u8; n]);
+                vpass_u8(&s0, &s1, w, &mut a);
+                // SAFETY: the CPU supports AVX2 (checked above).
+                unsafe { vpass_u8_avx2(&s0, &s1, w, &mut b) };
+                assert_eq!(a, b, "n {n} weights {w:?}");
+            }
         }
     }
 
