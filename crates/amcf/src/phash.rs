@@ -85,19 +85,23 @@ impl HalfDct {
         }
     }
 
-    /// `sum[i] = x(i) + x(n − 1 − i)`, `dif[i] = x(i) − x(n − 1 − i)` for `i < n/2`, and the middle
-    /// sample of an odd length in both.
+    /// For `x` holding `n` rows of `len` values: `sum[i] = x_i + x_{n−1−i}` and `dif[i] = x_i −
+    /// x_{n−1−i}` row by row for `i < n/2`, and the middle row of an odd `n` in both.
     #[inline(always)]
-    fn fold(&self, x: &[f64], sum: &mut [f64], dif: &mut [f64]) {
+    fn fold(&self, x: &[f64], len: usize, sum: &mut [f64], dif: &mut [f64]) {
         let n = self.n;
-        for i in 0..n / 2 {
-            let (a, b) = (x[i], x[n - 1 - i]);
-            sum[i] = a + b;
-            dif[i] = a - b;
-        }
-        if n % 2 == 1 {
-            sum[n / 2] = x[n / 2];
-            dif[n / 2] = x[n / 2];
+        for i in 0..self.half {
+            let (a, b) = (&x[i * len..][..len], &x[(n - 1 - i) * len..][..len]);
+            let (su, di) = (&mut sum[i * len..][..len], &mut dif[i * len..][..len]);
+            if 2 * i + 1 == n {
+                su.copy_from_slice(a);
+                di.copy_from_slice(a);
+            } else {
+                for l in 0..len {
+                    su[l] = a[l] + b[l];
+                    di[l] = a[l] - b[l];
+                }
+            }
         }
     }
 }
@@ -217,7 +221,7 @@ impl PerceptualHash {
             .chunks_exact(w.max(1))
             .zip(self.tmp.chunks_exact_mut(sp.max(1)))
         {
-            cc.fold(g_row, &mut self.row_sum, &mut self.row_dif);
+            cc.fold(g_row, 1, &mut self.row_sum, &mut self.row_dif);
             self.row_even.fill(0.0);
             self.row_odd.fill(0.0);
             dot_block_rows(&self.row_sum, &cc.even, cc.ne, &mut self.row_even);
@@ -232,25 +236,7 @@ impl PerceptualHash {
         }
         // block[k][l] = Σ_i C_rows[k][i] · tmp[i][l]: the column transform, rows paired alike.
         let cr = &self.c_rows;
-        let h = cr.n;
-        for i in 0..cr.half {
-            let (a, b) = (
-                &self.tmp[i * sp..(i + 1) * sp],
-                &self.tmp[(h - 1 - i) * sp..][..sp],
-            );
-            let su = &mut self.tmp_sum[i * sp..(i + 1) * sp];
-            let di = &mut self.tmp_dif[i * sp..(i + 1) * sp];
-            if 2 * i + 1 == h {
-                // The middle row of an odd height, in both.
-                su.copy_from_slice(a);
-                di.copy_from_slice(a);
-            } else {
-                for l in 0..sp {
-                    su[l] = a[l] + b[l];
-                    di[l] = a[l] - b[l];
-                }
-            }
-        }
+        cr.fold(&self.tmp, sp, &mut self.tmp_sum, &mut self.tmp_dif);
         for (k, out) in self.block.chunks_exact_mut(s.max(1)).enumerate() {
             let (table, stride, rows) = if k % 2 == 0 {
                 (&cr.even, cr.ne, &self.tmp_sum)

@@ -41,31 +41,30 @@ pub fn rgb2gray_image(img: &ImageBuf<u8>, out: &mut [u8]) {
         img.height * img.width,
         "rgb2gray_image: output length must be h*w"
     );
-    let mut done = 0;
-    #[cfg(target_arch = "x86_64")]
-    if img.channels == 3 && crate::simd::use_avx2() {
-        // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
-        done = unsafe { rgb2gray_avx2(&img.data[..3 * out.len()], out) };
-    }
-    if done > 0 {
-        // The RGB pixels the lanes left.
-        for (o, p) in out[done..]
-            .iter_mut()
-            .zip(img.data[3 * done..].chunks_exact(3))
-        {
-            *o = rgb2gray(p[0], p[1], p[2]);
+    if img.channels != 3 {
+        for (o, [r, g, b]) in out.iter_mut().zip(rgb_pixels(img)) {
+            *o = rgb2gray(r, g, b);
         }
         return;
     }
-    for (o, [r, g, b]) in out.iter_mut().zip(rgb_pixels(img)) {
-        *o = rgb2gray(r, g, b);
+    let mut done = 0;
+    #[cfg(target_arch = "x86_64")]
+    if crate::simd::use_avx2() {
+        // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
+        done = unsafe { rgb2gray_avx2(&img.data[..3 * out.len()], out) };
+    }
+    for (o, p) in out[done..]
+        .iter_mut()
+        .zip(img.data[3 * done..].chunks_exact(3))
+    {
+        *o = rgb2gray(p[0], p[1], p[2]);
     }
 }
 
 /// [`rgb2gray`] of the pixels of an RGB buffer, four at a time in float64 lanes: the same
 /// products and sums in the same order (no FMA), and the rounding of [`rgb2gray`] (`⌊v⌋ + 1`
-/// where `v − ⌊v⌋ ≥ 0.5`, exact for `v ∈ [0, 255)`). Returns the pixels done (the rest, fewer
-/// than eight, is left to the caller).
+/// where `v − ⌊v⌋ ≥ 0.5`, exact for `v ∈ [0, 255)`). Returns the pixels done (the rest, at most
+/// five, is left to the caller).
 ///
 /// # Safety
 /// The CPU must support AVX2.

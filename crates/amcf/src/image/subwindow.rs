@@ -220,10 +220,7 @@ impl RowSource for Crop<'_, '_> {
                 right: 0,
             };
         };
-        // Columns clamp(x0 + k, 0, fw − 1): those left of the frame repeat its first pixel,
-        // those right of it its last; the rest is a run of the frame row.
-        let left = x0.saturating_neg().clamp(0, w as i64) as usize;
-        let right_start = (fw as i64).saturating_sub(x0).clamp(left as i64, w as i64) as usize;
+        let (left, right_start) = column_split(x0, w, fw);
         let y = self.frame_row(r);
         let row = &self.frame.row(y)[..3 * fw];
         if right_start > left {
@@ -261,12 +258,20 @@ fn fill_crop(frame: &Frame, rule: Rule, pos: [f64; 2], sz: [usize; 2], out: &mut
     }
 }
 
+/// The crop columns `k < w` whose 0-based source columns `clamp(x0 + k, 0, fw − 1)` lie left of
+/// the frame (`k < left`, the first pixel repeated) and right of it (`k ≥ right`, the last pixel
+/// repeated), as `(left, right)`; the columns between are a run of the frame row.
+fn column_split(x0: i64, w: usize, fw: usize) -> (usize, usize) {
+    let left = x0.saturating_neg().clamp(0, w as i64) as usize;
+    let right = (fw as i64).saturating_sub(x0).clamp(left as i64, w as i64) as usize;
+    (left, right)
+}
+
 /// Fills one crop row whose 0-based source columns are `clamp(x0 + k, 0, fw − 1)`: a run of the
 /// first pixel, a run copied from the image, a run of the last pixel.
 fn fill_row_runs(src: &[u8], format: PixelFormat, dst: &mut [u8], x0: i64, fw: usize) {
     let w = dst.len() / 3;
-    let left = x0.saturating_neg().clamp(0, w as i64) as usize;
-    let right = (fw as i64).saturating_sub(x0).clamp(left as i64, w as i64) as usize;
+    let (left, right) = column_split(x0, w, fw);
     let (head, rest) = dst.split_at_mut(3 * left);
     let (mid, tail) = rest.split_at_mut(3 * (right - left));
     let first = pixel(src, format, 0);
