@@ -7,11 +7,14 @@ Prerequisites (installed by hand, never by this script):
 
 AMCF is timed by `amcf eval` itself (init + update only, decoding excluded, one thread). KCF and
 CSRT run here with cv2.setNumThreads(1) on the frames decoded by OpenCV, timing only init +
-update. Their boxes are written as OTB result files and scored by `amcf score`, so all three
+update. By default `amcf eval` decodes each frame on the tracking thread before tracking it
+(`--prefetch 0`), so that no decoder runs beside any of the three trackers (on two cores a
+decoder thread beside the tracker slows it by 10-20 %); `--amcf-prefetch 3` times AMCF with
+decoding overlapped, as `amcf eval` does by default. Their boxes are written as OTB result files and scored by `amcf score`, so all three
 trackers get the same MATLAB-protocol metrics. FPS is total frames / total tracking time over
 all sequences.
 
-    python3 bench/compare_opencv.py [--dataset DIR] [--amcf PATH] [--preset uav123] [--out DIR]
+    python3 bench/compare_opencv.py [--dataset DIR] [--amcf PATH] [--preset uav123] [--amcf-prefetch N] [--out DIR]
 """
 
 import argparse
@@ -32,6 +35,8 @@ def parse_args():
     p.add_argument("--amcf", type=Path, default=None,
                    help="the amcf binary (default: $CARGO_TARGET_DIR or target/, release)")
     p.add_argument("--preset", default="uav123", help="AMCF parameter preset (default: uav123)")
+    p.add_argument("--amcf-prefetch", type=int, default=0,
+                   help="frames amcf eval decodes ahead on a second thread (default: 0, decode in turn)")
     p.add_argument("--out", type=Path, default=Path("bench-out"), help="where results and JSON go")
     return p.parse_args()
 
@@ -125,7 +130,7 @@ def main():
     # AMCF: its own timing (decoding excluded), one sequence at a time.
     amcf_json = out / "amcf.json"
     subprocess.run([str(amcf), "eval", str(args.dataset), "--preset", args.preset, "--jobs", "1",
-                    "--results-dir", str(out / "results"), "--json", str(amcf_json), "-q"],
+                    "--prefetch", str(args.amcf_prefetch), "--results-dir", str(out / "results"), "--json", str(amcf_json), "-q"],
                    check=True, stdout=subprocess.DEVNULL)
     report = json.loads(amcf_json.read_text())
     seqs = [s["name"] for s in report["sequences"]]

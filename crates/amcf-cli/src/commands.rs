@@ -267,6 +267,10 @@ pub struct EvalArgs {
     /// Sequences tracked in parallel (one thread each).
     #[arg(long, short, default_value_t = 1)]
     jobs: usize,
+    /// Frames of each sequence decoded ahead on a second thread while its tracker works (0:
+    /// decode in turn on the tracking thread, so that no decoder runs beside the tracker).
+    #[arg(long, default_value_t = Prefetch::DEFAULT_CAPACITY)]
+    prefetch: usize,
     /// Scoring rules.
     #[arg(long, default_value = "otb-matlab", value_parser = parse_protocol_arg)]
     protocol: Protocol,
@@ -303,10 +307,9 @@ pub fn eval(a: EvalArgs) -> CliResult {
                 let Some(seq) = entry.sequence.as_ref() else {
                     continue;
                 };
-                let r = track_sequence(seq, &params, entry.annotation.first().copied(), |_| {
-                    bar.inc(1)
-                })
-                .map_err(|e| e.to_string());
+                let init = entry.annotation.first().copied();
+                let r = track_sequence(seq, &params, init, a.prefetch, |_| bar.inc(1))
+                    .map_err(|e| e.to_string());
                 if let Ok(mut v) = runs.lock() {
                     v[i] = Some(r);
                 }

@@ -41,7 +41,7 @@ fn result_files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
 }
 
 #[test]
-fn eval_results_are_identical_across_runs_and_jobs() {
+fn eval_results_are_identical_across_runs_jobs_and_prefetch() {
     let Some(shared) = amcf_testdata::shared_dir() else {
         return;
     };
@@ -57,12 +57,11 @@ fn eval_results_are_identical_across_runs_and_jobs() {
         std::os::unix::fs::symlink(&src, data.join(name)).unwrap();
     }
     let mut runs = Vec::new();
-    for (run, jobs) in [("a", "1"), ("b", "2"), ("c", "1")] {
+    // Run c decodes in turn on the tracking thread.
+    for (run, jobs, prefetch) in [("a", "1", "3"), ("b", "2", "3"), ("c", "1", "0")] {
         let dir = format!("res-{run}");
-        amcf(
-            &["eval", "data", "--results-dir", &dir, "-j", jobs, "-q"],
-            t.path(),
-        );
+        let args = ["eval", "data", "--results-dir", &dir, "-j", jobs, "-q"];
+        amcf(&[&args[..], &["--prefetch", prefetch]].concat(), t.path());
         let files = result_files(&t.path().join(&dir));
         assert_eq!(files.len(), SEQUENCES.len(), "run {run}");
         runs.push((run, jobs, files));
@@ -80,7 +79,7 @@ fn eval_results_are_identical_across_runs_and_jobs() {
         for (run, jobs, files) in &runs[1..] {
             assert!(
                 files[name] == *bytes,
-                "{name}: run {run} (--jobs {jobs}) differs from run a (--jobs 1)"
+                "{name}: run {run} (--jobs {jobs}, --prefetch) differs from run a (--jobs 1)"
             );
         }
     }

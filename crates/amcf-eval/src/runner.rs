@@ -173,13 +173,16 @@ fn run_session(
     Ok(session.finish())
 }
 
-/// Tracks `seq` from `init` (1-based OTB box; by default the first ground-truth row), decoding
-/// its frames ahead on a background thread. `progress` is called after every frame with the
-/// number of frames done.
+/// Tracks `seq` from `init` (1-based OTB box; by default the first ground-truth row). With
+/// `prefetch > 0` its frames are decoded ahead on a background thread holding up to `prefetch`
+/// of them ([`Prefetch::DEFAULT_CAPACITY`] is the CLI's default), else on the calling thread
+/// between the tracker's steps (no decoder runs beside the tracker then). `progress` is called
+/// after every frame with the number of frames done.
 pub fn track_sequence(
     seq: &Sequence,
     params: &Params,
     init: Option<BBox>,
+    prefetch: usize,
     mut progress: impl FnMut(usize),
 ) -> Result<Run> {
     let init = match init {
@@ -195,7 +198,10 @@ pub fn track_sequence(
     // The clock starts before the first frame is decoded.
     let session = Session::new(&seq.name, params, init)?;
     let source = FolderSource::new(seq, FrameSelection::ALL)?;
-    let frames = Prefetch::new(&seq.dir, Prefetch::DEFAULT_CAPACITY, source)?;
+    if prefetch == 0 {
+        return run_session(session, source, &mut progress);
+    }
+    let frames = Prefetch::new(&seq.dir, prefetch, source)?;
     run_session(session, frames, &mut progress)
 }
 
@@ -287,9 +293,14 @@ mod tests {
         let params = Params::preset(Preset::Uavdt);
         let seq = Sequence::open(&dir).unwrap();
         let mut calls = Vec::new();
-        let a = track_sequence(&seq, &params, None, |n| calls.push(n)).unwrap();
+        let a = track_sequence(&seq, &params, None, 2, |n| calls.push(n)).unwrap();
         assert_eq!(calls, (1..=24).collect::<Vec<_>>());
         assert_eq!(a.frames, (1..=24).collect::<Vec<_>>());
+        // Decoding in turn, on the tracking thread: the same run.
+        let in_turn = track_sequence(&seq, &params, None, 0, |_| {}).unwrap();
+        assert_eq!(in_turn.frames, a.frames);
+        assert_eq!(in_turn.boxes, a.boxes);
+        assert_eq!(in_turn.confidence, a.confidence);
         let input = Input::open(&dir).unwrap();
         let init = seq.groundtruth.as_ref().unwrap()[0];
         let b = track_frames(
