@@ -10,11 +10,16 @@ CSRT run here with cv2.setNumThreads(1) on the frames decoded by OpenCV, timing 
 update. By default `amcf eval` decodes each frame on the tracking thread before tracking it
 (`--prefetch 0`), so that no decoder runs beside any of the three trackers (on two cores a
 decoder thread beside the tracker slows it by 10-20 %); `--amcf-prefetch 3` times AMCF with
-decoding overlapped, as `amcf eval` does by default. Their boxes are written as OTB result files and scored by `amcf score`, so all three
-trackers get the same MATLAB-protocol metrics. FPS is total frames / total tracking time over
-all sequences.
+decoding overlapped, as `amcf eval` does by default. The boxes of all three are written as OTB
+result files and scored by `amcf score`, so they get the same MATLAB-protocol metrics.
 
-    python3 bench/compare_opencv.py [--dataset DIR] [--amcf PATH] [--preset uav123] [--amcf-prefetch N] [--out DIR]
+FPS is total frames / total tracking time over all sequences. Each round tracks every sequence
+with the three trackers in turn (AMCF, KCF and CSRT on one sequence, then the next), so that the
+slower and faster phases of a shared machine reach all three alike; FPS and the ratios are the
+medians over the rounds (each round's ratio from that round's times), the ratios' range beside.
+
+    python3 bench/compare_opencv.py [--dataset DIR] [--amcf PATH] [--preset uav123] [--amcf-prefetch N] [--rounds N]
+        [--out DIR]
 """
 
 import argparse
@@ -37,6 +42,8 @@ def parse_args():
     p.add_argument("--preset", default="uav123", help="AMCF parameter preset (default: uav123)")
     p.add_argument("--amcf-prefetch", type=int, default=0,
                    help="frames amcf eval decodes ahead on a second thread (default: 0, decode in turn)")
+    p.add_argument("--rounds", type=int, default=3,
+                   help="rounds over all sequences; FPS and ratios are their medians (default: 3)")
     p.add_argument("--out", type=Path, default=Path("bench-out"), help="where results and JSON go")
     return p.parse_args()
 
@@ -113,6 +120,22 @@ def tracker_means(report, name):
     return t["precision_20"], t["auc"]
 
 
+def run_amcf(amcf, args, seq, results):
+    """Tracks one sequence with `amcf eval`; returns (frames, seconds of init + update)."""
+    js = args.out / "amcf-sequence.json"
+    subprocess.run([str(amcf), "eval", str(args.dataset / "sequences" / seq), "--preset", args.preset,
+                    "--prefetch", str(args.amcf_prefetch), "--results-dir", str(results),
+                    "--json", str(js), "-q"], check=True, stdout=subprocess.DEVNULL)
+    s = json.loads(js.read_text())["sequences"][0]
+    return s["frames"], s["frames"] / s["fps"]
+
+
+def median(values):
+    v = sorted(values)
+    n = len(v)
+    return v[n // 2] if n % 2 else 0.5 * (v[n // 2 - 1] + v[n // 2])
+
+
 def main():
     args = parse_args()
     try:
@@ -124,43 +147,58 @@ def main():
     amcf = amcf_binary(args.amcf)
     if not amcf.is_file():
         raise SystemExit(f"{amcf} not found: cargo build --release -p amcf-cli")
+    if args.rounds < 1:
+        raise SystemExit("--rounds must be at least 1")
     out = args.out
-    (out / "results").mkdir(parents=True, exist_ok=True)
+    results = out / "results"
+    results.mkdir(parents=True, exist_ok=True)
+    seqs = sorted(d.name for d in (args.dataset / "sequences").iterdir() if (d / "img").is_dir())
+    if not seqs:
+        raise SystemExit(f"no sequence with an img/ folder in {args.dataset / 'sequences'}")
+    names = ("AMCF", "KCF", "CSRT")
 
-    # AMCF: its own timing (decoding excluded), one sequence at a time.
-    amcf_json = out / "amcf.json"
-    subprocess.run([str(amcf), "eval", str(args.dataset), "--preset", args.preset, "--jobs", "1",
-                    "--prefetch", str(args.amcf_prefetch), "--results-dir", str(out / "results"), "--json", str(amcf_json), "-q"],
-                   check=True, stdout=subprocess.DEVNULL)
-    report = json.loads(amcf_json.read_text())
-    seqs = [s["name"] for s in report["sequences"]]
-    frames_total = sum(s["frames"] for s in report["sequences"])
-    amcf_time = sum(s["frames"] / s["fps"] for s in report["sequences"])
-    rows = [("AMCF", frames_total, amcf_time, report["mean"]["precision_20"], report["mean"]["auc"])]
+    # Each round tracks every sequence with the three trackers one after the other, so that a
+    # slower or faster phase of a shared machine reaches all three alike.
+    secs = {name: [0.0] * args.rounds for name in names}
+    frames_total = 0
+    for r in range(args.rounds):
+        for seq in seqs:
+            n, t = run_amcf(amcf, args, seq, results)
+            if r == 0:
+                frames_total += n
+            seq_secs = {"AMCF": t}
+            frames = [cv2.imread(str(p), cv2.IMREAD_COLOR) for p in frame_paths(args.dataset, seq)]
+            init = first_box(args.dataset, seq)
+            for name in names[1:]:
+                boxes, seq_secs[name] = run_opencv(cv2, name, frames, init)
+                d = results / name
+                d.mkdir(parents=True, exist_ok=True)
+                (d / f"{seq}.txt").write_text("".join(",".join(f"{v:g}" for v in b) + "\n" for b in boxes))
+            del frames
+            for name in names:
+                secs[name][r] += seq_secs[name]
+            print(f"round {r + 1}: {seq:16} " +
+                  "  ".join(f"{name} {n / max(seq_secs[name], 1e-9):7.1f} FPS" for name in names),
+                  file=sys.stderr)
+        fps = {name: frames_total / secs[name][r] for name in names}
+        print(f"round {r + 1}: " + ", ".join(f"{name} {fps[name]:.1f} FPS" for name in names) +
+              f"; AMCF/KCF {fps['AMCF'] / fps['KCF']:.2f}, AMCF/CSRT {fps['AMCF'] / fps['CSRT']:.2f}",
+              file=sys.stderr)
 
-    # OpenCV trackers on the same frames.
-    times = {"KCF": 0.0, "CSRT": 0.0}
-    for seq in seqs:
-        frames = [cv2.imread(str(p), cv2.IMREAD_COLOR) for p in frame_paths(args.dataset, seq)]
-        init = first_box(args.dataset, seq)
-        for name in times:
-            boxes, secs = run_opencv(cv2, name, frames, init)
-            times[name] += secs
-            d = out / "results" / name
-            d.mkdir(parents=True, exist_ok=True)
-            (d / f"{seq}.txt").write_text("".join(",".join(f"{v:g}" for v in b) + "\n" for b in boxes))
-            print(f"{name:5} {seq:16} {len(frames) / max(secs, 1e-9):9.1f} FPS", file=sys.stderr)
-    for name, secs in times.items():
-        rep = score(amcf, args.dataset, out / "results" / name, out / f"{name}.json")
+    rows = []
+    for name in names:
+        rep = score(amcf, args.dataset, results / name, out / f"{name}.json")
         p20, auc = tracker_means(rep, name)
-        rows.append((name, frames_total, secs, p20, auc))
+        fps = [frames_total / t for t in secs[name]]
+        ratio = [secs[name][r] / secs["AMCF"][r] for r in range(args.rounds)]
+        rows.append((name, median(fps), median(ratio), min(ratio), max(ratio), p20, auc))
 
-    amcf_fps = frames_total / amcf_time
-    print(f"{len(seqs)} sequences of {args.dataset.name}, {frames_total} frames, one thread per tracker")
-    print(f"{'tracker':8} {'frames':>7} {'FPS':>9} {'AMCF/x':>7} {'P@20':>7} {'AUC':>7}")
-    for name, frames, secs, p20, auc in rows:
-        fps = frames / secs
-        print(f"{name:8} {frames:7d} {fps:9.1f} {amcf_fps / fps:7.2f} {p20:7.3f} {auc:7.3f}")
+    print(f"{len(seqs)} sequences of {args.dataset.name}, {frames_total} frames, one thread per tracker, "
+          f"{args.rounds} round(s); FPS and AMCF/x are medians over the rounds")
+    print(f"{'tracker':8} {'frames':>7} {'FPS':>9} {'AMCF/x':>7} {'range':>13} {'P@20':>7} {'AUC':>7}")
+    for name, fps, ratio, lo, hi, p20, auc in rows:
+        span = f"{lo:.2f}-{hi:.2f}"
+        print(f"{name:8} {frames_total:7d} {fps:9.1f} {ratio:7.2f} {span:>13} {p20:7.3f} {auc:7.3f}")
 
 
 if __name__ == "__main__":
