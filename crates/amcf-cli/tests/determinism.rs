@@ -64,7 +64,7 @@ fn eval_results_are_identical_across_runs_jobs_and_prefetch() {
         amcf(&[&args[..], &["--prefetch", prefetch]].concat(), t.path());
         let files = result_files(&t.path().join(&dir));
         assert_eq!(files.len(), SEQUENCES.len(), "run {run}");
-        runs.push((run, jobs, files));
+        runs.push((run, format!("--jobs {jobs} --prefetch {prefetch}"), files));
     }
     let (_, _, first) = &runs[0];
     for (name, bytes) in first {
@@ -76,10 +76,10 @@ fn eval_results_are_identical_across_runs_jobs_and_prefetch() {
                 .count()
                 >= 67
         );
-        for (run, jobs, files) in &runs[1..] {
+        for (run, opts, files) in &runs[1..] {
             assert!(
                 files[name] == *bytes,
-                "{name}: run {run} (--jobs {jobs}, --prefetch) differs from run a (--jobs 1)"
+                "{name}: run {run} ({opts}) differs from run a (--jobs 1 --prefetch 3)"
             );
         }
     }
