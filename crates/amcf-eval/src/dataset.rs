@@ -784,6 +784,29 @@ mod tests {
         Path::new("gt.txt")
     }
 
+    /// The JPEG decoder carries libjpeg-turbo's SIMD code (mozjpeg-sys's `nasm_simd`, which needs
+    /// NASM at build time and otherwise falls back to the C code with only a build warning):
+    /// the same pixels, but decoding 720p frames about twice as fast, which end-to-end tracking
+    /// depends on. Under CI (which installs NASM) its absence is a failure.
+    #[cfg(all(feature = "libjpeg", target_arch = "x86_64"))]
+    #[test]
+    fn jpeg_decoder_is_built_with_simd() {
+        extern "C" {
+            /// libjpeg-turbo's own query (`jsimd.c`; `jsimd_none.c`, built without SIMD, returns
+            /// 0): whether the accurate integer IDCT runs in SIMD on this CPU.
+            fn jsimd_can_idct_islow() -> std::os::raw::c_int;
+        }
+        // SAFETY: no arguments; the function only detects the CPU's features (once).
+        let simd = unsafe { jsimd_can_idct_islow() } != 0;
+        let msg = "libjpeg-turbo was built without its SIMD code (install NASM and rebuild): \
+                   the same pixels, decoded about half as fast";
+        if std::env::var_os("CI").is_some_and(|v| v == "true") {
+            assert!(simd, "{msg}");
+        } else if !simd {
+            eprintln!("note: {msg}");
+        }
+    }
+
     #[test]
     fn separators_and_nan_rows() {
         let text = "1,2,3,4\n5 6 7 8\n9\t10\t11\t12\n13, 14 ,15\t 16\nNaN,NaN,NaN,NaN\nnan nan nan nan\n1.5,.5,7.,-2e1\r\n\n  \n";
