@@ -9,7 +9,7 @@ AMCF is timed by `amcf eval` itself (init + update only, decoding excluded, one 
 CSRT run here with cv2.setNumThreads(1) on the frames decoded by OpenCV, timing only init +
 update. By default `amcf eval` decodes each frame on the tracking thread before tracking it
 (`--prefetch 0`), so that no decoder runs beside any of the three trackers (on two cores a
-decoder thread beside the tracker slows it by 10-20 %); `--amcf-prefetch 3` times AMCF with
+decoder thread beside the tracker slowed it by 10-25 % in docs/performance.md); `--amcf-prefetch 3` times AMCF with
 decoding overlapped, as `amcf eval` does by default. The boxes of all three are written as OTB
 result files and scored by `amcf score`, so they get the same MATLAB-protocol metrics.
 
@@ -65,8 +65,9 @@ def read_boxes(path):
 
 
 def first_box(dataset, seq):
-    """The initial box amcf eval uses: the first annotation row (1-based OTB convention)."""
-    for path in (dataset / "anno" / f"{seq}.txt", dataset / "sequences" / seq / "groundtruth_rect.txt"):
+    """The initial box `amcf eval` of the sequence folder starts from: the first row of its
+    groundtruth_rect.txt (1-based OTB convention), else of the benchmark's annotation."""
+    for path in (dataset / "sequences" / seq / "groundtruth_rect.txt", dataset / "anno" / f"{seq}.txt"):
         if path.is_file():
             return read_boxes(path)[0]
     raise SystemExit(f"no annotation for {seq}")

@@ -786,7 +786,7 @@ mod tests {
 
     /// The JPEG decoder carries libjpeg-turbo's SIMD code (mozjpeg-sys's `nasm_simd`, which needs
     /// NASM at build time and otherwise falls back to the C code with only a build warning):
-    /// the same pixels, but decoding 720p frames about twice as fast, which end-to-end tracking
+    /// the same pixels, but decoding 720p frames about 2.8 times as fast, which end-to-end tracking
     /// depends on. Under CI (which installs NASM) its absence is a failure.
     #[cfg(all(feature = "libjpeg", target_arch = "x86_64"))]
     #[test]
@@ -799,7 +799,7 @@ mod tests {
         // SAFETY: no arguments; the function only detects the CPU's features (once).
         let simd = unsafe { jsimd_can_idct_islow() } != 0;
         let msg = "libjpeg-turbo was built without its SIMD code (install NASM and rebuild): \
-                   the same pixels, decoded about half as fast";
+                   the same pixels, decoded about a third as fast";
         if std::env::var_os("CI").is_some_and(|v| v == "true") {
             assert!(simd, "{msg}");
         } else if !simd {

@@ -10,7 +10,7 @@ use amcf::{FrameInfo, Params, TrackState, Tracker};
 
 use crate::dataset::Sequence;
 use crate::metrics::{BBox, EvalError, Result};
-use crate::source::{FolderSource, FrameSelection, Prefetch, SourceFrame};
+use crate::source::{FolderSource, FrameSelection, SourceFrame};
 
 /// A box of the core library (0-based) in the 1-based OTB convention of benchmark files.
 pub fn to_otb(b: amcf::BBox) -> BBox {
@@ -176,7 +176,7 @@ fn run_session(
 
 /// Tracks `seq` from `init` (1-based OTB box; by default the first ground-truth row). With
 /// `prefetch > 0` its frames are decoded ahead on a background thread holding up to `prefetch`
-/// of them ([`Prefetch::DEFAULT_CAPACITY`] is the CLI's default), else on the calling thread
+/// of them ([`crate::source::Prefetch::DEFAULT_CAPACITY`] is the CLI's default), else on the calling thread
 /// between the tracker's steps (no decoder runs beside the tracker then). `progress` is called
 /// after every frame with the number of frames done.
 pub fn track_sequence(
@@ -198,11 +198,7 @@ pub fn track_sequence(
     };
     // The clock starts before the first frame is decoded.
     let session = Session::new(&seq.name, params, init)?;
-    let source = FolderSource::new(seq, FrameSelection::ALL)?;
-    if prefetch == 0 {
-        return run_session(session, source, &mut progress);
-    }
-    let frames = Prefetch::new(&seq.dir, prefetch, source)?;
+    let frames = FolderSource::new(seq, FrameSelection::ALL)?.into_stream(&seq.dir, prefetch)?;
     run_session(session, frames, &mut progress)
 }
 

@@ -140,6 +140,17 @@ impl FolderSource {
     pub fn is_empty(&self) -> bool {
         self.frames.is_empty()
     }
+
+    /// These frames decoded ahead on a background thread holding up to `prefetch` of them
+    /// ([`Prefetch`]; `label` names the source in its errors), or with `prefetch == 0` on the
+    /// calling thread as they are taken.
+    pub fn into_stream(self, label: &Path, prefetch: usize) -> Result<FrameStream> {
+        if prefetch == 0 {
+            Ok(Box::new(self))
+        } else {
+            Ok(Box::new(Prefetch::new(label, prefetch, self)?))
+        }
+    }
 }
 
 impl Iterator for FolderSource {
@@ -417,12 +428,7 @@ impl Input {
     pub fn frames(&self, sel: FrameSelection, prefetch: usize) -> Result<FrameStream> {
         match &self.kind {
             InputKind::Folder(seq) => {
-                let src = FolderSource::new(seq, sel)?;
-                if prefetch == 0 {
-                    Ok(Box::new(src))
-                } else {
-                    Ok(Box::new(Prefetch::new(&self.path, prefetch, src)?))
-                }
+                FolderSource::new(seq, sel)?.into_stream(&self.path, prefetch)
             }
             #[cfg(feature = "video")]
             InputKind::Video => {
