@@ -6,8 +6,9 @@
 
 use crate::features::fhog::Fhog;
 use crate::fourier::{Fft1, RealDft, C32};
+use crate::image::crops::CropBatch;
 use crate::image::resize::Resizer;
-use crate::image::subwindow::get_scale_subwindow;
+use crate::image::subwindow::get_scale_subwindows;
 use crate::image::{Frame, ImageBuf};
 use crate::labels::hann;
 use crate::params::Params;
@@ -57,7 +58,19 @@ pub struct ScaleFilter {
     dft: RealDft,
     fhog: Fhog,
     resizer: Resizer,
-    patch: ImageBuf<u8>,
+    batch: CropBatch,
+    /// The crop size of each scale's sample: `sizes[which[s]]`. Neighbouring scales of a small
+    /// target often floor to the same size, the same crop around the same centre, hence the
+    /// same patch and fHOG, which `sizes` holds once.
+    sizes: Vec<[usize; 2]>,
+    which: Vec<usize>,
+    /// The fHOG of each of `sizes`, `sizes.len() × rows`.
+    hogs: Vec<f32>,
+    /// The sizes to crop (not known from the last detection), and their places in `sizes`.
+    cut: Vec<[usize; 2]>,
+    cut_of: Vec<usize>,
+    /// The patches of `cut`.
+    patches: Vec<ImageBuf<u8>>,
     hog: Vec<f32>,
     /// Scale-major: scale `s` of row `r` at `s·stride + r`.
     sample: Vec<f32>,
@@ -132,7 +145,13 @@ impl ScaleFilter {
             dft: RealDft::new(n),
             fhog: Fhog::new(),
             resizer: Resizer::new(),
-            patch: ImageBuf::new(model_sz[0], model_sz[1], 3),
+            batch: CropBatch::new(n),
+            sizes: Vec::with_capacity(n),
+            which: Vec::with_capacity(n),
+            hogs: vec![0.0; rows * n],
+            cut: Vec::with_capacity(n),
+            cut_of: Vec::with_capacity(n),
+            patches: vec![ImageBuf::new(model_sz[0], model_sz[1], 3); n],
             hog: Vec::new(),
             sample: vec![0.0; stride * n],
             spec: vec![C32::default(); stride * nc],
@@ -171,59 +190,62 @@ impl ScaleFilter {
     /// last detection sampled take its fHOG (the caller guarantees the same frame and centre).
     fn sample(&mut self, frame: &Frame, pos: [f64; 2], scale_factor: f64, mode: Reuse) {
         let (n, rows) = (self.n, self.rows);
-        if mode == Reuse::Remember {
-            self.detected_sizes.clear();
-            self.detected_pos = Some(pos);
-        }
-        let mut last_sz = None;
-        // The detection's sizes shrink with s, and so do these: one forward walk finds them.
-        let mut j = 0;
+        self.sizes.clear();
+        self.which.clear();
         for s in 0..n {
             let sz = self.crop_size(scale_factor, s);
-            // Neighbouring scales of a small target often floor to the same crop size: the
-            // same crop around the same centre, hence the same patch and fHOG.
-            if last_sz != Some(sz) {
-                let mut cached = None;
-                if mode == Reuse::Detected {
-                    let known = &self.detected_sizes;
-                    while j < known.len() && larger(known[j], sz) {
-                        j += 1;
-                    }
-                    if j < known.len() && known[j] == sz {
-                        cached = Some(j);
-                    }
-                }
-                match cached {
-                    Some(j) => {
-                        let known = &self.detected_hogs[j * rows..(j + 1) * rows];
-                        self.hog.clear();
-                        self.hog.extend_from_slice(known);
-                    }
-                    None => {
-                        get_scale_subwindow(
-                            frame,
-                            pos,
-                            self.model_sz,
-                            sz,
-                            &mut self.patch,
-                            &mut self.resizer,
-                        );
-                        self.fhog
-                            .compute(&self.patch, 4, SCALE_HOG_CHANNELS, &mut self.hog);
-                    }
-                }
-                if mode == Reuse::Remember {
-                    let k = self.detected_sizes.len();
-                    self.detected_hogs[k * rows..(k + 1) * rows].copy_from_slice(&self.hog[..rows]);
-                    self.detected_sizes.push(sz);
-                }
-                last_sz = Some(sz);
+            if self.sizes.last() != Some(&sz) {
+                self.sizes.push(sz);
             }
+            self.which.push(self.sizes.len() - 1);
+        }
+        // The sizes the last detection cropped take its fHOG; the others are cut, all together.
+        self.hogs.resize(self.sizes.len() * rows, 0.0);
+        self.cut.clear();
+        self.cut_of.clear();
+        // The detection's sizes shrink with s, and so do these: one forward walk finds them.
+        let mut j = 0;
+        for (i, &sz) in self.sizes.iter().enumerate() {
+            if mode == Reuse::Detected {
+                let known = &self.detected_sizes;
+                while j < known.len() && larger(known[j], sz) {
+                    j += 1;
+                }
+                if j < known.len() && known[j] == sz {
+                    self.hogs[i * rows..][..rows]
+                        .copy_from_slice(&self.detected_hogs[j * rows..][..rows]);
+                    continue;
+                }
+            }
+            self.cut.push(sz);
+            self.cut_of.push(i);
+        }
+        get_scale_subwindows(
+            frame,
+            pos,
+            self.model_sz,
+            &self.cut,
+            &mut self.patches,
+            &mut self.resizer,
+            &mut self.batch,
+        );
+        for (patch, &i) in self.patches.iter().zip(&self.cut_of) {
+            self.fhog
+                .compute(patch, 4, SCALE_HOG_CHANNELS, &mut self.hog);
+            self.hogs[i * rows..][..rows].copy_from_slice(&self.hog[..rows]);
+        }
+        for (s, &i) in self.which.iter().enumerate() {
             let w = self.window[s];
             let column = &mut self.sample[s * self.stride..][..rows];
-            for (x, v) in column.iter_mut().zip(&self.hog[..rows]) {
+            for (x, v) in column.iter_mut().zip(&self.hogs[i * rows..][..rows]) {
                 *x = v * w;
             }
+        }
+        if mode == Reuse::Remember {
+            self.detected_pos = Some(pos);
+            self.detected_sizes.clear();
+            self.detected_sizes.extend_from_slice(&self.sizes);
+            std::mem::swap(&mut self.hogs, &mut self.detected_hogs);
         }
         self.transform();
     }
@@ -342,6 +364,7 @@ impl ScaleFilter {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::image::subwindow::get_scale_subwindow;
     use crate::testdata::fixture_f32;
 
     fn boat1() -> ScaleFilter {

@@ -1,5 +1,6 @@
 //! Frames, owned image buffers, sub-windows with replicated borders and OpenCV-exact resizing.
 
+pub(crate) mod crops;
 pub mod resize;
 pub mod subwindow;
 

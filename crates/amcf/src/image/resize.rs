@@ -119,20 +119,20 @@ struct Tap {
 /// Rows: the vertical step of every source row, as [`area_row_boundary`] decides it.
 #[derive(Debug, Default)]
 #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
-struct AreaTaps {
+pub(super) struct AreaTaps {
     classes: Vec<(usize, usize, usize)>,
     cols: Vec<u32>,
     offsets: Vec<u32>,
     alphas: Vec<f32>,
-    rows: Vec<RowStep>,
+    pub(super) rows: Vec<RowStep>,
     /// The largest offset + 24 (the values a block must hold).
-    needs: usize,
+    pub(super) needs: usize,
 }
 
 /// What source row `sy` does to the output in the fractional INTER_AREA fold.
 #[derive(Clone, Copy, Debug)]
 #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
-enum RowStep {
+pub(super) enum RowStep {
     /// The row lies inside the current output row: `carry += acc`.
     Add,
     /// The row completes output row `dy` (written only if `dy < dst_h`): with `negligible`,
@@ -147,8 +147,34 @@ enum RowStep {
 
 #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 impl AreaTaps {
+    /// Makes room for the tables of any source of at most `src_hw` shrunk to `dst_w` columns,
+    /// with twice that room when it must grow (so that a batch of crops whose sizes wander
+    /// settles, as one growing buffer would).
+    pub(super) fn reserve(&mut self, src_hw: [usize; 2], dst_w: usize) {
+        fn room<T>(v: &mut Vec<T>, n: usize) {
+            if v.capacity() < n {
+                v.reserve(2 * n - v.len());
+            }
+        }
+        // Each output column has at most its source columns plus two partial ones.
+        let terms = src_hw[1] + 2 * dst_w;
+        room(&mut self.classes, dst_w);
+        room(&mut self.cols, dst_w);
+        room(&mut self.offsets, terms);
+        room(&mut self.alphas, terms);
+        room(&mut self.rows, src_hw[0]);
+    }
+
     /// Rebuilds the tables from the column runs and the vertical geometry, reusing the buffers.
-    fn rebuild(&mut self, runs: &[AreaRun], starts: &[usize], src_h: usize, scale_y: f32) {
+    /// Source column `p` is pixel `pixel(p)` of the interleaved block.
+    pub(super) fn rebuild(
+        &mut self,
+        runs: &[AreaRun],
+        starts: &[usize],
+        src_h: usize,
+        scale_y: f32,
+        pixel: impl Fn(usize) -> usize,
+    ) {
         let dst_w = starts.len().saturating_sub(1);
         let terms = |dx: usize| {
             runs[starts[dx]..starts[dx + 1]]
@@ -174,9 +200,10 @@ impl AreaTaps {
             for dx in (0..dst_w).filter(|&dx| count(dx) == taps) {
                 self.cols.push(dx as u32);
                 for (p, alpha) in terms(dx) {
-                    self.offsets.push((3 * BLOCK8 * p) as u32);
+                    let px = pixel(p);
+                    self.offsets.push((3 * BLOCK8 * px) as u32);
                     self.alphas.push(alpha);
-                    self.needs = self.needs.max(3 * BLOCK8 * (p + 1));
+                    self.needs = self.needs.max(3 * BLOCK8 * (px + 1));
                 }
             }
             self.classes.push((taps, c0, self.cols.len()));
@@ -320,7 +347,7 @@ impl HGroups {
 /// A run of terms of the fractional INTER_AREA column table: `acc[dst] += src_pixel[p] · alpha`
 /// for `p = src, src + 1, …, src + len − 1`, in that order.
 #[derive(Clone, Copy, Debug)]
-struct AreaRun {
+pub(super) struct AreaRun {
     /// First source column.
     src: usize,
     /// Number of source columns.
@@ -351,6 +378,71 @@ struct Geometry {
     dst_h: usize,
     dst_w: usize,
     interp: Interp,
+}
+
+impl Geometry {
+    /// `cv::resize`'s `inv_scale_x = dst/src`, `inv_scale_y`, and `scale = 1/inv_scale`, in double.
+    fn scales(&self) -> (f64, f64, f64, f64) {
+        let inv_x = self.dst_w as f64 / self.src_w as f64;
+        let inv_y = self.dst_h as f64 / self.src_h as f64;
+        (inv_x, inv_y, 1.0 / inv_x, 1.0 / inv_y)
+    }
+
+    /// OpenCV 2.4.2's code path for this geometry.
+    fn path(&self) -> Path {
+        if (self.src_h, self.src_w) == (self.dst_h, self.dst_w) {
+            return Path::Copy;
+        }
+        let (_, _, scale_x, scale_y) = self.scales();
+        if self.interp == Interp::Area && scale_x >= 1.0 && scale_y >= 1.0 {
+            let kx = scale_x.round_ties_even();
+            let ky = scale_y.round_ties_even();
+            if (scale_x - kx).abs() < f64::EPSILON && (scale_y - ky).abs() < f64::EPSILON {
+                Path::AreaFast {
+                    kx: kx as usize,
+                    ky: ky as usize,
+                }
+            } else {
+                Path::AreaFrac
+            }
+        } else {
+            Path::Linear
+        }
+    }
+
+    /// The geometry of the 'auto' rule (§17.7).
+    fn auto(src_hw: [usize; 2], dst_hw: [usize; 2]) -> Self {
+        Geometry {
+            src_h: src_hw[0],
+            src_w: src_hw[1],
+            dst_h: dst_hw[0],
+            dst_w: dst_hw[1],
+            interp: auto_interp(src_hw[0], src_hw[1], dst_hw[0], dst_hw[1]),
+        }
+    }
+}
+
+/// Whether the 'auto' resize of a `uint8` source of `src_hw` to `dst_hw` (both sides at least
+/// 1) takes the fractional INTER_AREA path (`resizeArea_`).
+pub(super) fn auto_is_area_frac(src_hw: [usize; 2], dst_hw: [usize; 2]) -> bool {
+    Geometry::auto(src_hw, dst_hw).path() == Path::AreaFrac
+}
+
+/// The fractional INTER_AREA tables of a geometry ([`build_area_table`]); returns
+/// `float(src_h) / dst_h` in float32, the vertical step of the row fold.
+pub(super) fn area_frac_table(
+    runs: &mut Vec<AreaRun>,
+    starts: &mut Vec<usize>,
+    src_hw: [usize; 2],
+    dst_hw: [usize; 2],
+) -> f32 {
+    let g = Geometry {
+        interp: Interp::Area,
+        ..Geometry::auto(src_hw, dst_hw)
+    };
+    let (_, _, scale_x, scale_y) = g.scales();
+    build_area_table(runs, starts, g.src_w, g.dst_w, scale_x, scale_y);
+    g.src_h as f32 / g.dst_h as f32
 }
 
 /// Reusable scratch (coefficient tables, row buffers); no allocation once warm for the same sizes.
@@ -415,7 +507,7 @@ pub struct Resizer {
 /// Source rows that the RGB fractional-area kernel filters together, one per SIMD lane.
 const BLOCK: usize = 4;
 /// Source rows per block of the AVX2 RGB fractional-area kernel.
-const BLOCK8: usize = 8;
+pub(super) const BLOCK8: usize = 8;
 
 /// `cvRound` of a float32 (SSE2 `cvtss2si`: half to even), saturated to `uint8`.
 ///
@@ -648,35 +740,15 @@ impl Resizer {
         }
         self.hgroups_built = false;
         self.area_taps_built = false;
-        let path = if (g.src_h, g.src_w) == (g.dst_h, g.dst_w) {
-            Path::Copy
-        } else {
-            // cv::resize: inv_scale = dst/src, scale = 1/inv_scale, all in double.
-            let inv_x = g.dst_w as f64 / g.src_w as f64;
-            let inv_y = g.dst_h as f64 / g.src_h as f64;
-            let scale_x = 1.0 / inv_x;
-            let scale_y = 1.0 / inv_y;
-            if interp == Interp::Area && scale_x >= 1.0 && scale_y >= 1.0 {
-                let kx = scale_x.round_ties_even();
-                let ky = scale_y.round_ties_even();
-                if (scale_x - kx).abs() < f64::EPSILON && (scale_y - ky).abs() < f64::EPSILON {
-                    Path::AreaFast {
-                        kx: kx as usize,
-                        ky: ky as usize,
-                    }
-                } else {
-                    build_area_table(
-                        &mut self.area_x,
-                        &mut self.area_starts,
-                        g.src_w,
-                        g.dst_w,
-                        scale_x,
-                        scale_y,
-                    );
-                    self.area_scale_y = g.src_h as f32 / g.dst_h as f32;
-                    Path::AreaFrac
-                }
-            } else {
+        let path = g.path();
+        let (inv_x, inv_y, scale_x, scale_y) = g.scales();
+        match path {
+            Path::Copy | Path::AreaFast { .. } => {}
+            Path::AreaFrac => {
+                self.area_scale_y =
+                    area_frac_table(&mut self.area_x, &mut self.area_starts, src_hw, dst_hw);
+            }
+            Path::Linear => {
                 let area_mode = interp == Interp::Area;
                 build_taps(
                     &mut self.xtab,
@@ -696,9 +768,8 @@ impl Resizer {
                     area_mode,
                     false,
                 );
-                Path::Linear
             }
-        };
+        }
         self.geometry = Some(g);
         self.path = path;
         path
@@ -970,7 +1041,7 @@ impl Resizer {
             ..
         } = self;
         if !*area_taps_built {
-            area_taps.rebuild(area_x, area_starts, src_h, *area_scale_y);
+            area_taps.rebuild(area_x, area_starts, src_h, *area_scale_y, |p| p);
             *area_taps_built = true;
         }
         let tab = &*area_taps;
@@ -1162,7 +1233,7 @@ unsafe fn interleave_block<S: RowSource>(
 /// The CPU must support AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn area_columns_u8(tab: &AreaTaps, block: &[u8], acc: &mut [f32]) {
+pub(super) unsafe fn area_columns_u8(tab: &AreaTaps, block: &[u8], acc: &mut [f32]) {
     assert!(tab.needs <= block.len() && 3 * BLOCK8 * tab.cols.len() <= acc.len());
     assert!(tab.offsets.len() == tab.alphas.len());
     let mut t0 = 0;
@@ -1183,6 +1254,77 @@ unsafe fn area_columns_u8(tab: &AreaTaps, block: &[u8], acc: &mut [f32]) {
         // SAFETY: the CPU supports AVX2; every offset + 24 <= tab.needs <= block.len(), the
         // class's terms are `taps` per column and its columns are < cols.len().
         fixed!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20);
+    }
+}
+
+/// [`area_columns_u8`] of a block already widened to float32 (`[value][row]`, each value the
+/// exact float32 of its byte): the same multiplies and adds in the same order, without the
+/// widening per term.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub(super) unsafe fn area_columns_f32(tab: &AreaTaps, block: &[f32], acc: &mut [f32]) {
+    assert!(tab.needs <= block.len() && 3 * BLOCK8 * tab.cols.len() <= acc.len());
+    assert!(tab.offsets.len() == tab.alphas.len());
+    let mut t0 = 0;
+    for &(taps, c0, c1) in &tab.classes {
+        let cols = &tab.cols[c0..c1];
+        let n = taps * cols.len();
+        assert!(t0 + n <= tab.offsets.len());
+        let (offs, alphas) = (&tab.offsets[t0..t0 + n], &tab.alphas[t0..t0 + n]);
+        t0 += n;
+        macro_rules! fixed {
+            ($($t:literal)*) => {
+                match taps {
+                    $($t => area_class_f32::<$t>(cols, offs, alphas, taps, block, acc),)*
+                    _ => area_class_f32::<0>(cols, offs, alphas, taps, block, acc),
+                }
+            };
+        }
+        // SAFETY: as in `area_columns_u8`.
+        fixed!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20);
+    }
+}
+
+/// One class of [`area_columns_f32`], as [`area_class_u8`].
+///
+/// # Safety
+/// As [`area_class_u8`], for a float32 block.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn area_class_f32<const T: usize>(
+    cols: &[u32],
+    offs: &[u32],
+    alphas: &[f32],
+    taps: usize,
+    block: &[f32],
+    acc: &mut [f32],
+) {
+    use std::arch::x86_64::*;
+    const B: usize = BLOCK8;
+    let taps = if T == 0 { taps } else { T };
+    let base = block.as_ptr();
+    let out = acc.as_mut_ptr();
+    for ((&dx, offs), alphas) in cols
+        .iter()
+        .zip(offs.chunks_exact(taps))
+        .zip(alphas.chunks_exact(taps))
+    {
+        let mut sum = [_mm256_setzero_ps(); 3];
+        for t in 0..taps {
+            let a = _mm256_set1_ps(alphas[t]);
+            // SAFETY: offset + 24 <= block.len() (the caller's contract).
+            let q = base.add(offs[t] as usize);
+            for (c, v) in sum.iter_mut().enumerate() {
+                *v = _mm256_add_ps(*v, _mm256_mul_ps(_mm256_loadu_ps(q.add(B * c)), a));
+            }
+        }
+        for (c, v) in sum.iter().enumerate() {
+            // SAFETY: values (3dx + c)·8 .. + 8 lie inside `acc` (the caller's contract).
+            _mm256_storeu_ps(out.add(B * (3 * dx as usize + c)), *v);
+        }
     }
 }
 
@@ -1238,7 +1380,9 @@ unsafe fn area_class_u8<const T: usize>(
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[inline]
-unsafe fn transpose8_ps(m: [std::arch::x86_64::__m256; 8]) -> [std::arch::x86_64::__m256; 8] {
+pub(super) unsafe fn transpose8_ps(
+    m: [std::arch::x86_64::__m256; 8],
+) -> [std::arch::x86_64::__m256; 8] {
     use std::arch::x86_64::*;
     let t: [__m256; 8] = std::array::from_fn(|i| {
         let (a, b) = (m[2 * (i / 2)], m[2 * (i / 2) + 1]);
@@ -1278,7 +1422,7 @@ unsafe fn transpose8_ps(m: [std::arch::x86_64::__m256; 8]) -> [std::arch::x86_64
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[inline]
-unsafe fn store_u8_rounded(v: std::arch::x86_64::__m256, out: &mut [u8]) {
+pub(super) unsafe fn store_u8_rounded(v: std::arch::x86_64::__m256, out: &mut [u8]) {
     use std::arch::x86_64::*;
     // Lane by lane this is `round_u8` for the finite non-negative values of the area sums: the
     // conversion rounds half to even (the default rounding mode), and the packs saturate values

@@ -6,6 +6,7 @@
 //! - `getSubwindow` (§3.5): `round(c + k − n/2)`, `k = 1..n`, MATLAB rounding (half away from zero);
 //! - `getScaleSubwindow` (§14): `floor(c) + k − floor(n/2)`.
 
+use super::crops::{CropBatch, CropRect};
 use super::resize::{Resizer, RowRuns, RowSource};
 use super::{Frame, ImageBuf, PixelFormat};
 
@@ -56,6 +57,43 @@ pub fn get_scale_subwindow(
     resizer: &mut Resizer,
 ) {
     crop_and_resize(frame, Rule::Floor, pos, model_sz, sz, out, resizer);
+}
+
+/// [`get_scale_subwindow`] of every size in `sizes` around one centre, crop `i` into `outs[i]`
+/// (the same bytes): the crops that the fractional INTER_AREA path shrinks go through `batch`
+/// together, in one pass over the frame ([`CropBatch`]), the others through `resizer` one by one.
+///
+/// # Panics
+/// If `outs` is shorter than `sizes`.
+pub(crate) fn get_scale_subwindows(
+    frame: &Frame,
+    pos: [f64; 2],
+    model_sz: [usize; 2],
+    sizes: &[[usize; 2]],
+    outs: &mut [ImageBuf<u8>],
+    resizer: &mut Resizer,
+    batch: &mut CropBatch,
+) {
+    assert!(outs.len() >= sizes.len());
+    batch.clear();
+    for (i, (&sz, out)) in sizes.iter().zip(outs.iter_mut()).enumerate() {
+        let sz = at_least_2(sz);
+        if CropBatch::takes(sz, model_sz) {
+            // The floor rule's indices are consecutive: the crop is a rectangle of the frame.
+            let first = |c: f64, n: usize| raw_index(Rule::Floor, c, 0, n).saturating_sub(1);
+            batch.push(
+                i,
+                CropRect {
+                    y0: first(pos[0], sz[0]),
+                    x0: first(pos[1], sz[1]),
+                    sz,
+                },
+            );
+        } else {
+            get_scale_subwindow(frame, pos, model_sz, sz, out, resizer);
+        }
+    }
+    batch.run(frame, model_sz, outs);
 }
 
 /// `sz = max(sz, 2)` per side (§3.5 step 1).
@@ -299,7 +337,7 @@ fn pixel(src: &[u8], format: PixelFormat, x: usize) -> [u8; 3] {
 }
 
 /// Converts the pixels `x0..x0 + dst.len()/3` of a raw row to RGB.
-fn convert_run(src: &[u8], format: PixelFormat, x0: usize, dst: &mut [u8]) {
+pub(super) fn convert_run(src: &[u8], format: PixelFormat, x0: usize, dst: &mut [u8]) {
     let n = dst.len() / 3;
     match format {
         PixelFormat::Rgb8 => dst.copy_from_slice(&src[3 * x0..3 * (x0 + n)]),
@@ -590,6 +628,62 @@ mod tests {
                         Resizer::new().resize_u8_auto(&raw, &mut want);
                         assert_eq!(out, want, "{:?} {model:?} {sz:?} {pos:?}", f.format());
                     }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn scale_subwindows_in_one_pass_equal_one_at_a_time() {
+        // The scale filter's growing crops around one centre, inside the frame, across each
+        // border, larger than the frame and wholly outside it, in every pixel format; the sizes
+        // mix the batched fractional shrink with an integer factor, a copy and enlargements.
+        let (fw, fh) = (61, 47);
+        let rgb: Vec<u8> = (0..fw * fh * 3).map(|i| (i * 73 % 253) as u8).collect();
+        let gray: Vec<u8> = (0..fw * fh).map(|i| (i * 29 % 241) as u8).collect();
+        let rgba: Vec<u8> = rgb
+            .chunks_exact(3)
+            .flat_map(|p| [p[0], p[1], p[2], 7])
+            .collect();
+        let frames = [
+            Frame::rgb(&rgb, fw, fh).unwrap(),
+            Frame::new(&rgb, fw, fh, 3 * fw, PixelFormat::Bgr8).unwrap(),
+            Frame::new(&rgba, fw, fh, 4 * fw, PixelFormat::Rgba8).unwrap(),
+            Frame::gray(&gray, fw, fh).unwrap(),
+        ];
+        let model = [8, 5];
+        let mut sizes: Vec<[usize; 2]> = (0..40)
+            .map(|s| {
+                let f = 1.07f64.powi(20 - s);
+                [(23.0 * f) as usize, (13.0 * f) as usize]
+            })
+            .collect();
+        sizes.extend([[16, 10], [8, 5], [7, 3], [1, 1], [120, 90]]);
+        let batched = sizes
+            .iter()
+            .filter(|&&sz| CropBatch::takes(sz, model))
+            .count();
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::use_avx2() {
+            assert!(batched >= 30, "{batched} of the crops go through the batch");
+        }
+        let positions = [
+            [23.5, 30.0],
+            [2.0, 1.5],
+            [45.7, 59.2],
+            [-30.0, 80.0],
+            [23.0, -0.5],
+        ];
+        let mut r = Resizer::new();
+        let mut batch = CropBatch::default();
+        let mut outs = vec![ImageBuf::default(); sizes.len()];
+        let mut want = ImageBuf::default();
+        for f in &frames {
+            for pos in positions {
+                get_scale_subwindows(f, pos, model, &sizes, &mut outs, &mut r, &mut batch);
+                for (&sz, out) in sizes.iter().zip(&outs) {
+                    get_scale_subwindow(f, pos, model, sz, &mut want, &mut Resizer::new());
+                    assert_eq!(*out, want, "{:?} {sz:?} {pos:?}", f.format());
                 }
             }
         }
