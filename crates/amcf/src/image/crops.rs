@@ -31,11 +31,23 @@ fn clamped(start: i64, k: usize, len: usize) -> usize {
     start.saturating_add(k as i64).clamp(0, len as i64 - 1) as usize
 }
 
+/// What a crop's tables depend on: its size, the output size, and where its columns fall in the
+/// shared block (`x0 − c0`, and the frame's `c0` and width where it overhangs a side).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct TableKey {
+    sz: [usize; 2],
+    dst_hw: [usize; 2],
+    shift: i64,
+    overhang: Option<(usize, usize)>,
+}
+
 /// One crop of a batch: where its patch goes, its tables and its fold's state.
 #[derive(Debug, Default)]
 struct Member {
     out: usize,
     rect: CropRect,
+    /// The tables below are those of this key.
+    key: Option<TableKey>,
     runs: Vec<AreaRun>,
     starts: Vec<usize>,
     taps: AreaTaps,
@@ -176,12 +188,38 @@ impl CropBatch {
         let (r0, r1) = span(&|r| (clamped(r.y0, 0, fh), clamped(r.y0, r.sz[0] - 1, fh) + 1));
         let (c0, c1) = span(&|r| (clamped(r.x0, 0, fw), clamped(r.x0, r.sz[1] - 1, fw) + 1));
         let width = c1 - c0;
+        for i in 0..*len {
+            let CropRect { x0, sz, .. } = pool[i].rect;
+            let key = TableKey {
+                sz,
+                dst_hw,
+                shift: x0.saturating_sub(c0 as i64),
+                overhang: (x0 < 0 || x0.saturating_add(sz[1] as i64) > fw as i64)
+                    .then_some((c0, fw)),
+            };
+            // The scale factor seldom changes, nor do the crop sizes: most crops find their
+            // tables of the last frame, in place or further on in the pool.
+            if pool[i].key != Some(key) {
+                if let Some(j) = (i + 1..pool.len()).find(|&j| pool[j].key == Some(key)) {
+                    let (head, tail) = pool.split_at_mut(j);
+                    let (a, b) = (&mut head[i], &mut tail[0]);
+                    std::mem::swap(&mut a.key, &mut b.key);
+                    std::mem::swap(&mut a.runs, &mut b.runs);
+                    std::mem::swap(&mut a.starts, &mut b.starts);
+                    std::mem::swap(&mut a.taps, &mut b.taps);
+                }
+            }
+            let m = &mut pool[i];
+            if m.key != Some(key) {
+                let scale_y = area_frac_table(&mut m.runs, &mut m.starts, sz, dst_hw);
+                m.taps.rebuild(&m.runs, &m.starts, sz[0], scale_y, |p| {
+                    clamped(x0, p, fw) - c0
+                });
+                m.key = Some(key);
+            }
+        }
+        let members = &mut pool[..*len];
         for m in members.iter_mut() {
-            let CropRect { x0, sz, .. } = m.rect;
-            let scale_y = area_frac_table(&mut m.runs, &mut m.starts, sz, dst_hw);
-            m.taps.rebuild(&m.runs, &m.starts, sz[0], scale_y, |p| {
-                clamped(x0, p, fw) - c0
-            });
             m.carry.clear();
             m.carry.resize(8 * chunks, 0.0);
             m.next = 0;
