@@ -150,7 +150,6 @@ impl CropBatch {
     #[target_feature(enable = "avx2")]
     unsafe fn run_avx2(&mut self, frame: &Frame, dst_hw: [usize; 2], outs: &mut [ImageBuf<u8>]) {
         use super::resize::{area_columns_f32, area_frac_table, BLOCK8 as B};
-        use std::arch::x86_64::*;
         let (fh, fw) = (frame.height(), frame.width());
         let [dst_h, dst_w] = dst_hw;
         let nv = 3 * dst_w;
@@ -261,24 +260,23 @@ impl CropBatch {
                 // SAFETY: the CPU supports AVX2; the offsets lie inside the block (`needs`,
                 // checked by the kernel) and `acc` holds 24 values per output column.
                 unsafe { area_columns_f32(&m.taps, wide, acc) };
-                for k in 0..chunks {
-                    // SAFETY: chunk k's 64 values lie inside acc and rows (8·8·chunks values).
-                    unsafe {
-                        let v: [__m256; 8] = std::array::from_fn(|i| {
-                            _mm256_loadu_ps(acc.as_ptr().add(64 * k + 8 * i))
-                        });
-                        let t = super::resize::transpose8_ps(v);
-                        for (j, t) in t.iter().enumerate() {
-                            _mm256_storeu_ps(rows.as_mut_ptr().add(8 * (j * chunks + k)), *t);
-                        }
-                    }
-                }
+                // SAFETY: the CPU supports AVX2; both hold 8·8·chunks values.
+                unsafe { super::resize::transpose_block(acc, rows, chunks) };
                 let out = &mut outs[m.out].data;
                 while m.next < sz[0] && frame_row(m.next) < f + B {
                     let lane = frame_row(m.next) - f;
                     let a = &rows[8 * chunks * lane..8 * chunks * (lane + 1)];
                     // SAFETY: the CPU supports AVX2; `a` and `carry` hold 8·chunks values.
-                    unsafe { fold_row(m.taps.rows[m.next], a, &mut m.carry, out, nv, dst_h) };
+                    unsafe {
+                        super::resize::fold_row(
+                            m.taps.rows[m.next],
+                            a,
+                            &mut m.carry,
+                            out,
+                            nv,
+                            dst_h,
+                        )
+                    };
                     m.next += 1;
                 }
             }
@@ -307,59 +305,5 @@ unsafe fn widen_avx2(block: &[u8], wide: &mut [f32]) {
     }
     for (w, &b) in wide[n..].iter_mut().zip(&block[n..]) {
         *w = f32::from(b);
-    }
-}
-
-/// One source row's column sums `a` folded into the output (the one-crop kernel's vertical step,
-/// [`super::resize::RowStep`]).
-///
-/// # Safety
-/// The CPU must support AVX2; `a` and `carry` hold whole chunks of eight values covering `nv`.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn fold_row(
-    step: super::resize::RowStep,
-    a: &[f32],
-    carry: &mut [f32],
-    out: &mut [u8],
-    nv: usize,
-    dst_h: usize,
-) {
-    use super::resize::{store_u8_rounded, RowStep};
-    use std::arch::x86_64::*;
-    assert!(a.len() == carry.len() && a.len() >= nv && a.len() % 8 == 0);
-    for k in 0..a.len() / 8 {
-        // SAFETY: chunk k lies inside `a` and `carry` (asserted above).
-        let (x, mut c) = unsafe {
-            (
-                _mm256_loadu_ps(a.as_ptr().add(8 * k)),
-                _mm256_loadu_ps(carry.as_ptr().add(8 * k)),
-            )
-        };
-        match step {
-            RowStep::Add => c = _mm256_add_ps(c, x),
-            RowStep::Emit {
-                dy,
-                beta,
-                negligible,
-            } => {
-                let o;
-                if negligible {
-                    o = _mm256_add_ps(c, x);
-                    c = _mm256_setzero_ps();
-                } else {
-                    o = _mm256_add_ps(c, _mm256_mul_ps(x, _mm256_set1_ps(1.0 - beta)));
-                    c = _mm256_mul_ps(x, _mm256_set1_ps(beta));
-                }
-                if dy < dst_h {
-                    let n = (nv - 8 * k).min(8);
-                    let at = dy * nv + 8 * k;
-                    // SAFETY: the CPU supports AVX2.
-                    unsafe { store_u8_rounded(o, &mut out[at..at + n]) };
-                }
-            }
-        }
-        // SAFETY: as above.
-        unsafe { _mm256_storeu_ps(carry.as_mut_ptr().add(8 * k), c) };
     }
 }

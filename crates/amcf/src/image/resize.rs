@@ -499,8 +499,8 @@ pub struct Resizer {
     block: Vec<f32>,
     /// RGB fractional area path: the block's column sums, `[value][row]`.
     block_acc: Vec<f32>,
-    /// RGB fractional area path: the block's column sums, one row after the other (AVX2: the
-    /// one row of a block of a repeated row, kept for the blocks that repeat it).
+    /// RGB fractional area path: the block's column sums, one row after the other (AVX2: kept
+    /// for the blocks of a repeated row that follow).
     block_rows: Vec<f32>,
 }
 
@@ -1012,8 +1012,9 @@ impl Resizer {
     /// [`Resizer::area_frac_rgb`] with eight source rows per block, one per AVX2 lane
     /// ([`AreaTaps`]): the rows' bytes are interleaved (`[value][row]`) and widened to float32
     /// where they are used, each lane performs the one-row code's multiplies and adds in its
-    /// order (no FMA), and the column sums, eight values × eight rows at a time, are transposed
-    /// in registers and folded into the output rows with the one-row code's vertical operations.
+    /// order (no FMA), and the column sums are transposed into rows, eight values × eight rows
+    /// at a time, and folded into the output row by row with the one-row code's vertical
+    /// operations ([`fold_row`]: one row's step over all its values, no branch per value).
     /// A block of one repeated row (a replicated border) after the same block reuses its sums.
     ///
     /// # Safety
@@ -1021,7 +1022,6 @@ impl Resizer {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn area_frac_rgb_avx2<S: RowSource>(&mut self, src: &S, dst: &mut ImageBuf<u8>) {
-        use std::arch::x86_64::*;
         const B: usize = BLOCK8;
         let [src_h, src_w] = src.size_hw();
         let dst_w = dst.width;
@@ -1052,7 +1052,7 @@ impl Resizer {
         // `[value][row]`, padded to whole chunks of eight values (the padding stays 0).
         block_acc.clear();
         block_acc.resize(B * 8 * chunks, 0.0);
-        block_rows.resize(8 * chunks, 0.0);
+        block_rows.resize(B * 8 * chunks, 0.0);
         assert!(tab.needs <= block_u8.len());
         let dst_h = dst.height;
         let mut prev_keys = None;
@@ -1061,59 +1061,20 @@ impl Resizer {
             let y = |k: usize| (sy + k).min(src_h - 1);
             let keys: [usize; B] = std::array::from_fn(|k| src.row_key(y(k)));
             // A block of one row repeated (a replicated border) after the same block has its
-            // sums: the row kept in `block_rows`.
+            // sums: the kept block's rows in `block_rows`, all equal.
             let uniform = keys.iter().all(|&k| k == keys[0]);
             let reuse = uniform && prev_keys == Some(keys);
             prev_keys = Some(keys);
             if !reuse {
                 interleave_block(src, std::array::from_fn(y), block_bufs, block_u8);
                 area_columns_u8(tab, block_u8, block_acc);
+                transpose_block(block_acc, block_rows, chunks);
             }
             let steps = &tab.rows[sy..(sy + B).min(src_h)];
-            for k in 0..chunks {
-                // Rows j of values 8k .. 8k + 8: transposed from `[value][row]`, or the kept row.
-                let r: [__m256; 8] = if reuse {
-                    // SAFETY: chunk k of the kept row lies inside block_rows (8·chunks values).
-                    [_mm256_loadu_ps(block_rows.as_ptr().add(8 * k)); 8]
-                } else {
-                    // SAFETY: chunk k's 64 values lie inside block_acc (8·8·chunks values).
-                    let m: [__m256; 8] = std::array::from_fn(|i| {
-                        _mm256_loadu_ps(block_acc.as_ptr().add(64 * k + 8 * i))
-                    });
-                    let r = transpose8_ps(m);
-                    if uniform {
-                        // SAFETY: as above, for block_rows' 8·chunks values.
-                        _mm256_storeu_ps(block_rows.as_mut_ptr().add(8 * k), r[0]);
-                    }
-                    r
-                };
-                // SAFETY: carry holds 8·chunks values.
-                let mut c = _mm256_loadu_ps(carry.as_ptr().add(8 * k));
-                for (&step, &a) in steps.iter().zip(&r) {
-                    match step {
-                        RowStep::Add => c = _mm256_add_ps(c, a),
-                        RowStep::Emit {
-                            dy,
-                            beta,
-                            negligible,
-                        } => {
-                            let o;
-                            if negligible {
-                                o = _mm256_add_ps(c, a);
-                                c = _mm256_setzero_ps();
-                            } else {
-                                o = _mm256_add_ps(c, _mm256_mul_ps(a, _mm256_set1_ps(1.0 - beta)));
-                                c = _mm256_mul_ps(a, _mm256_set1_ps(beta));
-                            }
-                            if dy < dst_h {
-                                let n = (nv - 8 * k).min(8);
-                                let at = dy * nv + 8 * k;
-                                store_u8_rounded(o, &mut dst.data[at..at + n]);
-                            }
-                        }
-                    }
-                }
-                _mm256_storeu_ps(carry.as_mut_ptr().add(8 * k), c);
+            for (j, &step) in steps.iter().enumerate() {
+                let a = &block_rows[8 * chunks * j..8 * chunks * (j + 1)];
+                // SAFETY: the CPU supports AVX2; `a` and `carry` hold 8·chunks values.
+                unsafe { fold_row(step, a, carry, &mut dst.data, nv, dst_h) };
             }
         }
     }
@@ -1370,6 +1331,81 @@ unsafe fn area_class_u8<const T: usize>(
             // SAFETY: values (3dx + c)·8 .. + 8 lie inside `acc` (the caller's contract).
             _mm256_storeu_ps(out.add(B * (3 * dx as usize + c)), *v);
         }
+    }
+}
+
+/// The column sums of a block of eight rows, `acc` (`[value][row]`, `chunks` chunks of eight
+/// values), transposed into `rows`: row `j`'s values at `j·8·chunks ..`.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub(super) unsafe fn transpose_block(acc: &[f32], rows: &mut [f32], chunks: usize) {
+    use std::arch::x86_64::*;
+    assert!(acc.len() >= 64 * chunks && rows.len() >= 64 * chunks);
+    for k in 0..chunks {
+        // SAFETY: chunk k's 64 values lie inside both (asserted above).
+        unsafe {
+            let v: [__m256; 8] =
+                std::array::from_fn(|i| _mm256_loadu_ps(acc.as_ptr().add(64 * k + 8 * i)));
+            for (j, t) in transpose8_ps(v).iter().enumerate() {
+                _mm256_storeu_ps(rows.as_mut_ptr().add(8 * (j * chunks + k)), *t);
+            }
+        }
+    }
+}
+
+/// One source row's column sums `a` (whole chunks of eight values) folded into the output rows
+/// `out` (`nv` values each) and the row being accumulated, `carry`, as its [`RowStep`] says.
+///
+/// # Safety
+/// The CPU must support AVX2; `a` and `carry` hold whole chunks of eight values covering `nv`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub(super) unsafe fn fold_row(
+    step: RowStep,
+    a: &[f32],
+    carry: &mut [f32],
+    out: &mut [u8],
+    nv: usize,
+    dst_h: usize,
+) {
+    use std::arch::x86_64::*;
+    assert!(a.len() == carry.len() && a.len() >= nv && a.len() % 8 == 0);
+    for k in 0..a.len() / 8 {
+        // SAFETY: chunk k lies inside `a` and `carry` (asserted above).
+        let (x, mut c) = unsafe {
+            (
+                _mm256_loadu_ps(a.as_ptr().add(8 * k)),
+                _mm256_loadu_ps(carry.as_ptr().add(8 * k)),
+            )
+        };
+        match step {
+            RowStep::Add => c = _mm256_add_ps(c, x),
+            RowStep::Emit {
+                dy,
+                beta,
+                negligible,
+            } => {
+                let o;
+                if negligible {
+                    o = _mm256_add_ps(c, x);
+                    c = _mm256_setzero_ps();
+                } else {
+                    o = _mm256_add_ps(c, _mm256_mul_ps(x, _mm256_set1_ps(1.0 - beta)));
+                    c = _mm256_mul_ps(x, _mm256_set1_ps(beta));
+                }
+                if dy < dst_h {
+                    let n = (nv - 8 * k).min(8);
+                    let at = dy * nv + 8 * k;
+                    // SAFETY: the CPU supports AVX2.
+                    unsafe { store_u8_rounded(o, &mut out[at..at + n]) };
+                }
+            }
+        }
+        // SAFETY: as above.
+        unsafe { _mm256_storeu_ps(carry.as_mut_ptr().add(8 * k), c) };
     }
 }
 
