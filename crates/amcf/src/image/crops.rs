@@ -4,10 +4,11 @@
 //! same model size with fractional INTER_AREA. One at a time, every crop interleaves its own rows
 //! for the eight-rows kernel (`Resizer::area_frac_rgb_avx2`): on a large target about three
 //! times the frame's area per frame, mostly the same pixels. [`CropBatch`] interleaves the frame
-//! rows under all the crops once, eight at a time, and every crop takes its column sums from that
-//! shared block (its clamped columns are offsets into it) and folds them into its own output rows
-//! (its clamped rows fold the same lane again). Every value sees the same float operations in
-//! the same order as in the one-crop kernel, so each patch is the same bytes.
+//! rows under all the crops once, eight at a time, widens them to float32 once, and every crop
+//! takes its column sums from that shared block (its clamped columns are offsets into it) and
+//! folds them into its own output rows (its clamped rows fold the same lane again). Every value
+//! sees the same float operations in the same order as in the one-crop kernel, so each patch is
+//! the same bytes.
 
 use super::resize::{auto_is_area_frac, AreaRun, AreaTaps};
 use super::{Frame, ImageBuf};
@@ -149,7 +150,9 @@ impl CropBatch {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn run_avx2(&mut self, frame: &Frame, dst_hw: [usize; 2], outs: &mut [ImageBuf<u8>]) {
-        use super::resize::{area_columns_f32, area_frac_table, BLOCK8 as B};
+        use super::resize::{
+            area_columns_f32, area_frac_table, fold_row, transpose_block, BLOCK8 as B,
+        };
         let (fh, fw) = (frame.height(), frame.width());
         let [dst_h, dst_w] = dst_hw;
         let nv = 3 * dst_w;
@@ -261,22 +264,13 @@ impl CropBatch {
                 // checked by the kernel) and `acc` holds 24 values per output column.
                 unsafe { area_columns_f32(&m.taps, wide, acc) };
                 // SAFETY: the CPU supports AVX2; both hold 8·8·chunks values.
-                unsafe { super::resize::transpose_block(acc, rows, chunks) };
+                unsafe { transpose_block(acc, rows, chunks) };
                 let out = &mut outs[m.out].data;
                 while m.next < sz[0] && frame_row(m.next) < f + B {
                     let lane = frame_row(m.next) - f;
                     let a = &rows[8 * chunks * lane..8 * chunks * (lane + 1)];
                     // SAFETY: the CPU supports AVX2; `a` and `carry` hold 8·chunks values.
-                    unsafe {
-                        super::resize::fold_row(
-                            m.taps.rows[m.next],
-                            a,
-                            &mut m.carry,
-                            out,
-                            nv,
-                            dst_h,
-                        )
-                    };
+                    unsafe { fold_row(m.taps.rows[m.next], a, &mut m.carry, out, nv, dst_h) };
                     m.next += 1;
                 }
             }
