@@ -151,7 +151,7 @@ impl CropBatch {
     #[target_feature(enable = "avx2")]
     unsafe fn run_avx2(&mut self, frame: &Frame, dst_hw: [usize; 2], outs: &mut [ImageBuf<u8>]) {
         use super::resize::{
-            area_columns_f32, area_frac_table, fold_row, transpose_block, BLOCK8 as B,
+            area_columns, area_frac_table, fold_row, transpose_block, BLOCK8 as B,
         };
         let (fh, fw) = (frame.height(), frame.width());
         let [dst_h, dst_w] = dst_hw;
@@ -262,7 +262,7 @@ impl CropBatch {
                 }
                 // SAFETY: the CPU supports AVX2; the offsets lie inside the block (`needs`,
                 // checked by the kernel) and `acc` holds 24 values per output column.
-                unsafe { area_columns_f32(&m.taps, wide, acc) };
+                unsafe { area_columns(&m.taps, wide, acc) };
                 // SAFETY: the CPU supports AVX2; both hold 8·8·chunks values.
                 unsafe { transpose_block(acc, rows, chunks) };
                 let out = &mut outs[m.out].data;

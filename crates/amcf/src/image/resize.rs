@@ -1067,7 +1067,7 @@ impl Resizer {
             prev_keys = Some(keys);
             if !reuse {
                 interleave_block(src, std::array::from_fn(y), block_bufs, block_u8);
-                area_columns_u8(tab, block_u8, block_acc);
+                area_columns(tab, block_u8, block_acc);
                 transpose_block(block_acc, block_rows, chunks);
             }
             let steps = &tab.rows[sy..(sy + B).min(src_h)];
@@ -1185,16 +1185,48 @@ unsafe fn interleave_block<S: RowSource>(
     }
 }
 
-/// The column sums of a block of eight interleaved `uint8` rows (`[value][row]`) into `acc`
-/// (`[value][row]`, value `3·dx + c`): per lane, `0 + p·alpha + ...` over the column's terms in
-/// table order, in float32 without FMA (the one-row code's operations). Each class of columns
-/// runs with its number of terms as a constant where it is small.
+/// A value type of an interleaved block that the column kernel reads eight rows at a time:
+/// bytes (widened where they are used) or float32 widened beforehand, the same numbers.
+#[cfg(target_arch = "x86_64")]
+pub(super) trait BlockValue: Copy {
+    /// The eight values at `p` as float32.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2 and `p` point to eight readable values.
+    unsafe fn load8(p: *const Self) -> std::arch::x86_64::__m256;
+}
+
+#[cfg(target_arch = "x86_64")]
+impl BlockValue for u8 {
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn load8(p: *const u8) -> std::arch::x86_64::__m256 {
+        use std::arch::x86_64::*;
+        // SAFETY: the caller's contract (eight bytes at `p`).
+        _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(unsafe { _mm_loadl_epi64(p.cast()) }))
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+impl BlockValue for f32 {
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn load8(p: *const f32) -> std::arch::x86_64::__m256 {
+        // SAFETY: the caller's contract (eight floats at `p`).
+        unsafe { std::arch::x86_64::_mm256_loadu_ps(p) }
+    }
+}
+
+/// The column sums of a block of eight interleaved rows (`[value][row]`, bytes or their float32)
+/// into `acc` (`[value][row]`, value `3·dx + c`): per lane, `0 + p·alpha + ...` over the
+/// column's terms in table order, in float32 without FMA (the one-row code's operations). Each
+/// class of columns runs with its number of terms as a constant where it is small.
 ///
 /// # Safety
 /// The CPU must support AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-pub(super) unsafe fn area_columns_u8(tab: &AreaTaps, block: &[u8], acc: &mut [f32]) {
+pub(super) unsafe fn area_columns<V: BlockValue>(tab: &AreaTaps, block: &[V], acc: &mut [f32]) {
     assert!(tab.needs <= block.len() && 3 * BLOCK8 * tab.cols.len() <= acc.len());
     assert!(tab.offsets.len() == tab.alphas.len());
     let mut t0 = 0;
@@ -1207,8 +1239,8 @@ pub(super) unsafe fn area_columns_u8(tab: &AreaTaps, block: &[u8], acc: &mut [f3
         macro_rules! fixed {
             ($($t:literal)*) => {
                 match taps {
-                    $($t => area_class_u8::<$t>(cols, offs, alphas, taps, block, acc),)*
-                    _ => area_class_u8::<0>(cols, offs, alphas, taps, block, acc),
+                    $($t => area_class::<V, $t>(cols, offs, alphas, taps, block, acc),)*
+                    _ => area_class::<V, 0>(cols, offs, alphas, taps, block, acc),
                 }
             };
         }
@@ -1218,78 +1250,7 @@ pub(super) unsafe fn area_columns_u8(tab: &AreaTaps, block: &[u8], acc: &mut [f3
     }
 }
 
-/// [`area_columns_u8`] of a block already widened to float32 (`[value][row]`, each value the
-/// exact float32 of its byte): the same multiplies and adds in the same order, without the
-/// widening per term.
-///
-/// # Safety
-/// The CPU must support AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-pub(super) unsafe fn area_columns_f32(tab: &AreaTaps, block: &[f32], acc: &mut [f32]) {
-    assert!(tab.needs <= block.len() && 3 * BLOCK8 * tab.cols.len() <= acc.len());
-    assert!(tab.offsets.len() == tab.alphas.len());
-    let mut t0 = 0;
-    for &(taps, c0, c1) in &tab.classes {
-        let cols = &tab.cols[c0..c1];
-        let n = taps * cols.len();
-        assert!(t0 + n <= tab.offsets.len());
-        let (offs, alphas) = (&tab.offsets[t0..t0 + n], &tab.alphas[t0..t0 + n]);
-        t0 += n;
-        macro_rules! fixed {
-            ($($t:literal)*) => {
-                match taps {
-                    $($t => area_class_f32::<$t>(cols, offs, alphas, taps, block, acc),)*
-                    _ => area_class_f32::<0>(cols, offs, alphas, taps, block, acc),
-                }
-            };
-        }
-        // SAFETY: as in `area_columns_u8`.
-        fixed!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20);
-    }
-}
-
-/// One class of [`area_columns_f32`], as [`area_class_u8`].
-///
-/// # Safety
-/// As [`area_class_u8`], for a float32 block.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn area_class_f32<const T: usize>(
-    cols: &[u32],
-    offs: &[u32],
-    alphas: &[f32],
-    taps: usize,
-    block: &[f32],
-    acc: &mut [f32],
-) {
-    use std::arch::x86_64::*;
-    const B: usize = BLOCK8;
-    let taps = if T == 0 { taps } else { T };
-    let base = block.as_ptr();
-    let out = acc.as_mut_ptr();
-    for ((&dx, offs), alphas) in cols
-        .iter()
-        .zip(offs.chunks_exact(taps))
-        .zip(alphas.chunks_exact(taps))
-    {
-        let mut sum = [_mm256_setzero_ps(); 3];
-        for t in 0..taps {
-            let a = _mm256_set1_ps(alphas[t]);
-            // SAFETY: offset + 24 <= block.len() (the caller's contract).
-            let q = base.add(offs[t] as usize);
-            for (c, v) in sum.iter_mut().enumerate() {
-                *v = _mm256_add_ps(*v, _mm256_mul_ps(_mm256_loadu_ps(q.add(B * c)), a));
-            }
-        }
-        for (c, v) in sum.iter().enumerate() {
-            // SAFETY: values (3dx + c)·8 .. + 8 lie inside `acc` (the caller's contract).
-            _mm256_storeu_ps(out.add(B * (3 * dx as usize + c)), *v);
-        }
-    }
-}
-
-/// One class of [`area_columns_u8`]: `taps` terms per column, `T` of them as a constant (`T = 0`:
+/// One class of [`area_columns`]: `taps` terms per column, `T` of them as a constant (`T = 0`:
 /// the count is read at run time).
 ///
 /// # Safety
@@ -1297,12 +1258,12 @@ unsafe fn area_class_f32<const T: usize>(
 /// every offset + 24 is at most `block.len()`, and `acc` holds 24 values per output column.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn area_class_u8<const T: usize>(
+unsafe fn area_class<V: BlockValue, const T: usize>(
     cols: &[u32],
     offs: &[u32],
     alphas: &[f32],
     taps: usize,
-    block: &[u8],
+    block: &[V],
     acc: &mut [f32],
 ) {
     use std::arch::x86_64::*;
@@ -1319,12 +1280,10 @@ unsafe fn area_class_u8<const T: usize>(
         for t in 0..taps {
             let a = _mm256_set1_ps(alphas[t]);
             // SAFETY: offset + 24 <= block.len() (the caller's contract); this reads the eight
-            // rows' bytes of the pixel's channel c.
+            // rows' values of the pixel's channel c.
             let q = base.add(offs[t] as usize);
             for (c, v) in sum.iter_mut().enumerate() {
-                let b = _mm_loadl_epi64(q.add(B * c).cast());
-                let f = _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(b));
-                *v = _mm256_add_ps(*v, _mm256_mul_ps(f, a));
+                *v = _mm256_add_ps(*v, _mm256_mul_ps(V::load8(q.add(B * c)), a));
             }
         }
         for (c, v) in sum.iter().enumerate() {
