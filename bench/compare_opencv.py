@@ -6,12 +6,13 @@ Prerequisites (installed by hand, never by this script):
     cargo build --release -p amcf-cli
 
 AMCF is timed by `amcf eval` itself (init + update only, decoding excluded, one thread). KCF and
-CSRT run here with cv2.setNumThreads(1) on the frames decoded by OpenCV, timing only init +
-update. By default `amcf eval` decodes each frame on the tracking thread before tracking it
-(`--prefetch 0`), so that no decoder runs beside any of the three trackers (on two cores a
-decoder thread beside the tracker slowed it by 10-25 % in docs/performance.md); `--amcf-prefetch 3` times AMCF with
-decoding overlapped, as `amcf eval` does by default. The boxes of all three are written as OTB
-result files and scored by `amcf score`, so they get the same MATLAB-protocol metrics.
+CSRT run here with cv2.setNumThreads(1) on the frames decoded by OpenCV beforehand, timing only
+init + update. By default `amcf eval --preload` likewise decodes all frames of a sequence into
+memory before tracking it, so that nothing else runs beside any of the three trackers;
+`--amcf-prefetch 0` makes it decode each frame on the tracking thread before its step (which
+evicts the tracker's data from the caches between steps) and `--amcf-prefetch 3` on a second
+thread, as `amcf eval` does by default. The boxes of all three are written as OTB result files
+and scored by `amcf score`, so they get the same MATLAB-protocol metrics.
 
 FPS is total frames / total tracking time over all sequences. Each round tracks every sequence
 with the three trackers in turn (AMCF, KCF and CSRT on one sequence, then the next), so that the
@@ -40,8 +41,9 @@ def parse_args():
     p.add_argument("--amcf", type=Path, default=None,
                    help="the amcf binary (default: $CARGO_TARGET_DIR or target/, release)")
     p.add_argument("--preset", default="uav123", help="AMCF parameter preset (default: uav123)")
-    p.add_argument("--amcf-prefetch", type=int, default=0,
-                   help="frames amcf eval decodes ahead on a second thread (default: 0, decode in turn)")
+    p.add_argument("--amcf-prefetch", type=int, default=None,
+                   help="frames amcf eval decodes ahead on a second thread, 0: in turn "
+                        "(default: all frames before tracking, --preload)")
     p.add_argument("--rounds", type=int, default=3,
                    help="rounds over all sequences; FPS and ratios are their medians (default: 3)")
     p.add_argument("--out", type=Path, default=Path("bench-out"), help="where results and JSON go")
@@ -124,8 +126,9 @@ def tracker_means(report, name):
 def run_amcf(amcf, args, seq, results):
     """Tracks one sequence with `amcf eval`; returns (frames, seconds of init + update)."""
     js = args.out / "amcf-sequence.json"
+    decoding = ["--preload"] if args.amcf_prefetch is None else ["--prefetch", str(args.amcf_prefetch)]
     subprocess.run([str(amcf), "eval", str(args.dataset / "sequences" / seq), "--preset", args.preset,
-                    "--prefetch", str(args.amcf_prefetch), "--results-dir", str(results),
+                    *decoding, "--results-dir", str(results),
                     "--json", str(js), "-q"], check=True, stdout=subprocess.DEVNULL)
     s = json.loads(js.read_text())["sequences"][0]
     return s["frames"], s["frames"] / s["fps"]
@@ -194,8 +197,11 @@ def main():
         ratio = [secs[name][r] / secs["AMCF"][r] for r in range(args.rounds)]
         rows.append((name, median(fps), median(ratio), min(ratio), max(ratio), p20, auc))
 
+    amcf_decoding = ("all frames before tracking" if args.amcf_prefetch is None
+                     else f"--prefetch {args.amcf_prefetch}")
     print(f"{len(seqs)} sequences of {args.dataset.name}, {frames_total} frames, one thread per tracker, "
-          f"{args.rounds} round(s); FPS and AMCF/x are medians over the rounds")
+          f"{args.rounds} round(s); FPS and AMCF/x are medians over the rounds; "
+          f"AMCF decoding: {amcf_decoding}")
     print(f"{'tracker':8} {'frames':>7} {'FPS':>9} {'AMCF/x':>7} {'range':>13} {'P@20':>7} {'AUC':>7}")
     for name, fps, ratio, lo, hi, p20, auc in rows:
         span = f"{lo:.2f}-{hi:.2f}"

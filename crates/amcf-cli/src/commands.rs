@@ -19,7 +19,7 @@ use amcf_eval::results::{
     FpsLen, FpsLenTable, FPS_LEN_FILE,
 };
 use amcf_eval::runner::{track_sequence, Run, Session};
-use amcf_eval::source::{FrameSelection, Input, Prefetch, SourceFrame};
+use amcf_eval::source::{Decoding, FrameSelection, Input, Prefetch, SourceFrame};
 use amcf_eval::synthetic::SyntheticSequence;
 use amcf_eval::video::RenderThread;
 use clap::Args;
@@ -271,6 +271,10 @@ pub struct EvalArgs {
     /// decode in turn on the tracking thread, so that no decoder runs beside the tracker).
     #[arg(long, default_value_t = Prefetch::DEFAULT_CAPACITY)]
     prefetch: usize,
+    /// Decode all frames of a sequence into memory before tracking it (about 2.7 MB per 720p
+    /// frame), so that nothing else runs while it is tracked; overrides --prefetch.
+    #[arg(long)]
+    preload: bool,
     /// Scoring rules.
     #[arg(long, default_value = "otb-matlab", value_parser = parse_protocol_arg)]
     protocol: Protocol,
@@ -308,7 +312,12 @@ pub fn eval(a: EvalArgs) -> CliResult {
                     continue;
                 };
                 let init = entry.annotation.first().copied();
-                let r = track_sequence(seq, &params, init, a.prefetch, |_| bar.inc(1))
+                let decoding = if a.preload {
+                    Decoding::First
+                } else {
+                    Decoding::from_prefetch(a.prefetch)
+                };
+                let r = track_sequence(seq, &params, init, decoding, |_| bar.inc(1))
                     .map_err(|e| e.to_string());
                 if let Ok(mut v) = runs.lock() {
                     v[i] = Some(r);

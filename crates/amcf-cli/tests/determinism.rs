@@ -57,14 +57,20 @@ fn eval_results_are_identical_across_runs_jobs_and_prefetch() {
         std::os::unix::fs::symlink(&src, data.join(name)).unwrap();
     }
     let mut runs = Vec::new();
-    // Run c decodes in turn on the tracking thread.
-    for (run, jobs, prefetch) in [("a", "1", "3"), ("b", "2", "3"), ("c", "1", "0")] {
+    // Run c decodes in turn on the tracking thread, run d every frame before tracking.
+    let decodings: [(&str, &str, &[&str]); 4] = [
+        ("a", "1", &["--prefetch", "3"]),
+        ("b", "2", &["--prefetch", "3"]),
+        ("c", "1", &["--prefetch", "0"]),
+        ("d", "1", &["--preload"]),
+    ];
+    for (run, jobs, decoding) in decodings {
         let dir = format!("res-{run}");
         let args = ["eval", "data", "--results-dir", &dir, "-j", jobs, "-q"];
-        amcf(&[&args[..], &["--prefetch", prefetch]].concat(), t.path());
+        amcf(&[&args[..], decoding].concat(), t.path());
         let files = result_files(&t.path().join(&dir));
         assert_eq!(files.len(), SEQUENCES.len(), "run {run}");
-        runs.push((run, format!("--jobs {jobs} --prefetch {prefetch}"), files));
+        runs.push((run, format!("--jobs {jobs} {}", decoding.join(" ")), files));
     }
     let (_, _, first) = &runs[0];
     for (name, bytes) in first {

@@ -10,7 +10,7 @@ use amcf::{FrameInfo, Params, TrackState, Tracker};
 
 use crate::dataset::Sequence;
 use crate::metrics::{BBox, EvalError, Result};
-use crate::source::{FolderSource, FrameSelection, SourceFrame};
+use crate::source::{Decoding, FolderSource, FrameSelection, SourceFrame};
 
 /// A box of the core library (0-based) in the 1-based OTB convention of benchmark files.
 pub fn to_otb(b: amcf::BBox) -> BBox {
@@ -174,16 +174,15 @@ fn run_session(
     Ok(session.finish())
 }
 
-/// Tracks `seq` from `init` (1-based OTB box; by default the first ground-truth row). With
-/// `prefetch > 0` its frames are decoded ahead on a background thread holding up to `prefetch`
-/// of them ([`crate::source::Prefetch::DEFAULT_CAPACITY`] is the CLI's default), else on the calling thread
-/// between the tracker's steps (no decoder runs beside the tracker then). `progress` is called
-/// after every frame with the number of frames done.
+/// Tracks `seq` from `init` (1-based OTB box; by default the first ground-truth row), its frames
+/// decoded as `decoding` says (the CLI's default: ahead on a background thread holding up to
+/// [`crate::source::Prefetch::DEFAULT_CAPACITY`] frames). `progress` is called after every
+/// frame with the number of frames done.
 pub fn track_sequence(
     seq: &Sequence,
     params: &Params,
     init: Option<BBox>,
-    prefetch: usize,
+    decoding: Decoding,
     mut progress: impl FnMut(usize),
 ) -> Result<Run> {
     let init = match init {
@@ -196,9 +195,9 @@ pub fn track_sequence(
                 sequence: seq.name.clone(),
             })?,
     };
-    // The clock starts before the first frame is decoded.
+    // The clock starts before the first frame is decoded (with `Decoding::First`, before all).
     let session = Session::new(&seq.name, params, init)?;
-    let frames = FolderSource::new(seq, FrameSelection::ALL)?.into_stream(&seq.dir, prefetch)?;
+    let frames = FolderSource::new(seq, FrameSelection::ALL)?.into_stream(&seq.dir, decoding)?;
     run_session(session, frames, &mut progress)
 }
 
@@ -290,14 +289,16 @@ mod tests {
         let params = Params::preset(Preset::Uavdt);
         let seq = Sequence::open(&dir).unwrap();
         let mut calls = Vec::new();
-        let a = track_sequence(&seq, &params, None, 2, |n| calls.push(n)).unwrap();
+        let a = track_sequence(&seq, &params, None, Decoding::Ahead(2), |n| calls.push(n)).unwrap();
         assert_eq!(calls, (1..=24).collect::<Vec<_>>());
         assert_eq!(a.frames, (1..=24).collect::<Vec<_>>());
-        // Decoding in turn, on the tracking thread: the same run.
-        let in_turn = track_sequence(&seq, &params, None, 0, |_| {}).unwrap();
-        assert_eq!(in_turn.frames, a.frames);
-        assert_eq!(in_turn.boxes, a.boxes);
-        assert_eq!(in_turn.confidence, a.confidence);
+        // Decoding in turn, on the tracking thread, or all frames first: the same run.
+        for decoding in [Decoding::InTurn, Decoding::First] {
+            let other = track_sequence(&seq, &params, None, decoding, |_| {}).unwrap();
+            assert_eq!(other.frames, a.frames, "{decoding:?}");
+            assert_eq!(other.boxes, a.boxes, "{decoding:?}");
+            assert_eq!(other.confidence, a.confidence, "{decoding:?}");
+        }
         let input = Input::open(&dir).unwrap();
         let init = seq.groundtruth.as_ref().unwrap()[0];
         let b = track_frames(

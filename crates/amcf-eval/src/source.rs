@@ -111,6 +111,30 @@ pub struct SourceFrame {
 /// A boxed frame source that can be moved to another thread.
 pub type FrameStream = Box<dyn Iterator<Item = Result<SourceFrame>> + Send>;
 
+/// When the frames of a folder are decoded relative to the tracker's steps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Decoding {
+    /// On the tracking thread, each frame just before its step: no decoder runs beside the
+    /// tracker, but decoding between steps evicts the tracker's data from the caches.
+    InTurn,
+    /// Ahead on a second thread holding up to this many decoded frames ([`Prefetch`]).
+    Ahead(usize),
+    /// All frames before the first step, held in memory (about 2.7 MB per 720p frame), as the
+    /// side-by-side script times OpenCV's trackers: nothing else runs during tracking.
+    First,
+}
+
+impl Decoding {
+    /// `Ahead(prefetch)`, or `InTurn` for 0 (the CLI's `--prefetch`).
+    pub fn from_prefetch(prefetch: usize) -> Self {
+        if prefetch == 0 {
+            Decoding::InTurn
+        } else {
+            Decoding::Ahead(prefetch)
+        }
+    }
+}
+
 /// The selected frames of an image folder, decoded on the calling thread.
 #[derive(Debug, Clone)]
 pub struct FolderSource {
@@ -141,14 +165,24 @@ impl FolderSource {
         self.frames.is_empty()
     }
 
-    /// These frames decoded ahead on a background thread holding up to `prefetch` of them
-    /// ([`Prefetch`]; `label` names the source in its errors), or with `prefetch == 0` on the
-    /// calling thread as they are taken.
-    pub fn into_stream(self, label: &Path, prefetch: usize) -> Result<FrameStream> {
-        if prefetch == 0 {
-            Ok(Box::new(self))
-        } else {
-            Ok(Box::new(Prefetch::new(label, prefetch, self)?))
+    /// These frames as [`Decoding`] says: on the calling thread as they are taken, ahead on a
+    /// background thread ([`Prefetch`]; `label` names the source in its errors), or all of
+    /// them now (a frame that fails to decode ends the stream with its error, in its place).
+    pub fn into_stream(self, label: &Path, decoding: Decoding) -> Result<FrameStream> {
+        match decoding {
+            Decoding::InTurn | Decoding::Ahead(0) => Ok(Box::new(self)),
+            Decoding::Ahead(n) => Ok(Box::new(Prefetch::new(label, n, self)?)),
+            Decoding::First => {
+                let mut frames = Vec::with_capacity(self.len());
+                for frame in self {
+                    let failed = frame.is_err();
+                    frames.push(frame);
+                    if failed {
+                        break;
+                    }
+                }
+                Ok(Box::new(frames.into_iter()))
+            }
         }
     }
 }
@@ -427,9 +461,8 @@ impl Input {
     /// one frame ahead, as FFmpeg's decoder state cannot move between threads).
     pub fn frames(&self, sel: FrameSelection, prefetch: usize) -> Result<FrameStream> {
         match &self.kind {
-            InputKind::Folder(seq) => {
-                FolderSource::new(seq, sel)?.into_stream(&self.path, prefetch)
-            }
+            InputKind::Folder(seq) => FolderSource::new(seq, sel)?
+                .into_stream(&self.path, Decoding::from_prefetch(prefetch)),
             #[cfg(feature = "video")]
             InputKind::Video => {
                 // The decoder is not `Send`, so it lives on its own thread even without
@@ -600,14 +633,15 @@ mod tests {
         let tmp = TestDir::new("source-corrupt");
         let seq = numbered_sequence(&tmp, 6);
         std::fs::write(&seq.frames[3], b"\x89PNG\r\n\x1a\nnot really").unwrap();
-        for capacity in [0, 2] {
+        for decoding in [Decoding::InTurn, Decoding::Ahead(2), Decoding::First] {
             let src = FolderSource::new(&seq, FrameSelection::ALL).unwrap();
-            let items: Vec<Result<SourceFrame>> = if capacity == 0 {
-                src.collect()
-            } else {
-                Prefetch::new(&tmp, capacity, src).unwrap().collect()
-            };
-            assert_eq!(items.len(), 4, "three frames, the error, then nothing");
+            let items: Vec<Result<SourceFrame>> =
+                src.into_stream(&tmp, decoding).unwrap().collect();
+            assert_eq!(
+                items.len(),
+                4,
+                "{decoding:?}: three frames, the error, then nothing"
+            );
             assert!(items[..3].iter().all(|f| f.is_ok()));
             match &items[3] {
                 Err(EvalError::Decode { path, .. }) => assert_eq!(path, &seq.frames[3]),
