@@ -175,9 +175,8 @@ fn run_session(
 }
 
 /// Tracks `seq` from `init` (1-based OTB box; by default the first ground-truth row), its frames
-/// decoded as `decoding` says (the CLI's default: ahead on a background thread holding up to
-/// [`crate::source::Prefetch::DEFAULT_CAPACITY`] frames). `progress` is called after every
-/// frame with the number of frames done.
+/// decoded as `decoding` says (the CLI's default, [`Decoding::default`]: ahead on a background
+/// thread). `progress` is called after every frame with the number of frames done.
 pub fn track_sequence(
     seq: &Sequence,
     params: &Params,

@@ -124,6 +124,13 @@ pub enum Decoding {
     First,
 }
 
+impl Default for Decoding {
+    /// Ahead, [`Prefetch::DEFAULT_CAPACITY`] frames (the CLI's default).
+    fn default() -> Self {
+        Decoding::Ahead(Prefetch::DEFAULT_CAPACITY)
+    }
+}
+
 impl Decoding {
     /// `Ahead(prefetch)`, or `InTurn` for 0 (the CLI's `--prefetch`).
     pub fn from_prefetch(prefetch: usize) -> Self {

@@ -13,7 +13,7 @@ use amcf_eval::dataset::Sequence;
 use amcf_eval::metrics::{score_sequence, BBox, Denominator, Protocol};
 use amcf_eval::results::read_results;
 use amcf_eval::runner::track_sequence;
-use amcf_eval::source::{Decoding, Prefetch};
+use amcf_eval::source::Decoding;
 
 struct Case {
     benchmark: &'static str,
@@ -74,14 +74,8 @@ fn tracks_real_sequences_like_the_reference() {
             return;
         };
         let seq = Sequence::open(&root.join("sequences").join(case.name)).expect("sequence");
-        let run = track_sequence(
-            &seq,
-            &params,
-            None,
-            Decoding::Ahead(Prefetch::DEFAULT_CAPACITY),
-            |_| {},
-        )
-        .expect("tracking");
+        let run =
+            track_sequence(&seq, &params, None, Decoding::default(), |_| {}).expect("tracking");
         let gt = seq.groundtruth.as_ref().expect("ground truth");
         let s = score_sequence(
             &run.boxes,
@@ -138,22 +132,9 @@ fn same_input_gives_bit_identical_boxes() {
     };
     let seq = Sequence::open(&root.join("sequences/wakeboard7")).expect("sequence");
     let params = Params::preset(Preset::Uav123);
-    let a = track_sequence(
-        &seq,
-        &params,
-        None,
-        Decoding::Ahead(Prefetch::DEFAULT_CAPACITY),
-        |_| {},
-    )
-    .expect("run 1");
-    let b = track_sequence(
-        &seq,
-        &params,
-        None,
-        Decoding::Ahead(Prefetch::DEFAULT_CAPACITY),
-        |_| {},
-    )
-    .expect("run 2");
+    let run = || track_sequence(&seq, &params, None, Decoding::default(), |_| {});
+    let a = run().expect("run 1");
+    let b = run().expect("run 2");
     let bits = |r: &amcf_eval::runner::Run| -> Vec<u64> {
         r.boxes
             .iter()

@@ -581,23 +581,50 @@ mod tests {
         assert_eq!(out, raw);
     }
 
+    /// The bytes of one `w × h` test picture as RGB (also read as BGR), RGBA and gray.
+    struct FourFormats {
+        w: usize,
+        h: usize,
+        rgb: Vec<u8>,
+        rgba: Vec<u8>,
+        gray: Vec<u8>,
+    }
+
+    impl FourFormats {
+        fn new(w: usize, h: usize) -> Self {
+            let rgb: Vec<u8> = (0..w * h * 3).map(|i| (i * 73 % 253) as u8).collect();
+            let gray = (0..w * h).map(|i| (i * 29 % 241) as u8).collect();
+            let rgba = rgb
+                .chunks_exact(3)
+                .flat_map(|p| [p[0], p[1], p[2], 7])
+                .collect();
+            FourFormats {
+                w,
+                h,
+                rgb,
+                rgba,
+                gray,
+            }
+        }
+
+        /// The frames in every pixel format.
+        fn frames(&self) -> [Frame<'_>; 4] {
+            let (w, h) = (self.w, self.h);
+            [
+                Frame::rgb(&self.rgb, w, h).unwrap(),
+                Frame::new(&self.rgb, w, h, 3 * w, PixelFormat::Bgr8).unwrap(),
+                Frame::new(&self.rgba, w, h, 4 * w, PixelFormat::Rgba8).unwrap(),
+                Frame::gray(&self.gray, w, h).unwrap(),
+            ]
+        }
+    }
+
     #[test]
     fn reading_the_frame_in_place_equals_crop_then_resize() {
         // Every pixel format, crops inside, across and wholly outside the border, both rules, and
         // every resize path (linear up and down, fractional and integer area, copy).
-        let (fw, fh) = (23, 17);
-        let rgb: Vec<u8> = (0..fw * fh * 3).map(|i| (i * 73 % 253) as u8).collect();
-        let gray: Vec<u8> = (0..fw * fh).map(|i| (i * 29 % 241) as u8).collect();
-        let rgba: Vec<u8> = rgb
-            .chunks_exact(3)
-            .flat_map(|p| [p[0], p[1], p[2], 7])
-            .collect();
-        let frames = [
-            Frame::rgb(&rgb, fw, fh).unwrap(),
-            Frame::new(&rgb, fw, fh, 3 * fw, PixelFormat::Bgr8).unwrap(),
-            Frame::new(&rgba, fw, fh, 4 * fw, PixelFormat::Rgba8).unwrap(),
-            Frame::gray(&gray, fw, fh).unwrap(),
-        ];
+        let data = FourFormats::new(23, 17);
+        let frames = data.frames();
         let geometries = [
             ([5, 7], [11, 13]),  // area, fractional
             ([4, 3], [12, 9]),   // area, integer factor 3
@@ -638,19 +665,8 @@ mod tests {
         // The scale filter's growing crops around one centre, inside the frame, across each
         // border, larger than the frame and wholly outside it, in every pixel format; the sizes
         // mix the batched fractional shrink with an integer factor, a copy and enlargements.
-        let (fw, fh) = (61, 47);
-        let rgb: Vec<u8> = (0..fw * fh * 3).map(|i| (i * 73 % 253) as u8).collect();
-        let gray: Vec<u8> = (0..fw * fh).map(|i| (i * 29 % 241) as u8).collect();
-        let rgba: Vec<u8> = rgb
-            .chunks_exact(3)
-            .flat_map(|p| [p[0], p[1], p[2], 7])
-            .collect();
-        let frames = [
-            Frame::rgb(&rgb, fw, fh).unwrap(),
-            Frame::new(&rgb, fw, fh, 3 * fw, PixelFormat::Bgr8).unwrap(),
-            Frame::new(&rgba, fw, fh, 4 * fw, PixelFormat::Rgba8).unwrap(),
-            Frame::gray(&gray, fw, fh).unwrap(),
-        ];
+        let data = FourFormats::new(61, 47);
+        let frames = data.frames();
         let model = [8, 5];
         let mut sizes: Vec<[usize; 2]> = (0..40)
             .map(|s| {
