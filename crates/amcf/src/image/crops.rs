@@ -2,7 +2,7 @@
 //!
 //! The scale filter cuts its 51 crops of growing size around one centre and shrinks each to the
 //! same model size with fractional INTER_AREA. One at a time, every crop interleaves its own rows
-//! for the eight-rows kernel (`Resizer::area_frac_rgb_avx2`): on a large target about three
+//! for the eight-rows kernel (`Resizer::area_frac_avx2`): on a large target about three
 //! times the frame's area per frame, mostly the same pixels. [`CropBatch`] interleaves the frame
 //! rows under all the crops once, eight at a time, widens them to float32 once, and every crop
 //! takes its column sums from that shared block (its clamped columns are offsets into it) and
@@ -214,9 +214,10 @@ impl CropBatch {
             let m = &mut pool[i];
             if m.key != Some(key) {
                 let scale_y = area_frac_table(&mut m.runs, &mut m.starts, sz, dst_hw);
-                m.taps.rebuild(&m.runs, &m.starts, sz[0], scale_y, |p| {
-                    clamped(x0, p, fw) - c0
-                });
+                m.taps
+                    .rebuild(&m.runs, &m.starts, [sz[0], 3], scale_y, |p| {
+                        clamped(x0, p, fw) - c0
+                    });
                 m.key = Some(key);
             }
         }

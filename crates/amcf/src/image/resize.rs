@@ -107,14 +107,14 @@ struct Tap {
     one_tap: bool,
 }
 
-/// The fractional INTER_AREA tables of one RGB geometry laid out for the eight-rows kernel
-/// ([`Resizer::area_frac_rgb_avx2`]).
+/// The fractional INTER_AREA tables of one geometry with 1 or 3 channels laid out for the
+/// eight-rows kernel ([`Resizer::area_frac_avx2`]).
 ///
 /// Columns: grouped by their number of terms, so that each group runs a loop of fixed length.
 /// Class `(taps, c0, c1)` holds the output columns `cols[c0..c1]`; its `i`-th column's terms
 /// are entries `o + i·taps .. o + (i + 1)·taps` of `offsets` and `alphas` in table order, where
-/// `o` is the sum of `taps·(c1 − c0)` over the classes before it, and `offset = 24·pixel` is
-/// the pixel's place in a block of eight interleaved source rows.
+/// `o` is the sum of `taps·(c1 − c0)` over the classes before it, and `offset = 8·cn·pixel` is
+/// the pixel's place in a block of eight interleaved source rows of `cn` channels.
 ///
 /// Rows: the vertical step of every source row, as [`area_row_boundary`] decides it.
 #[derive(Debug, Default)]
@@ -125,8 +125,10 @@ pub(super) struct AreaTaps {
     offsets: Vec<u32>,
     alphas: Vec<f32>,
     pub(super) rows: Vec<RowStep>,
-    /// The largest offset + 24 (the values a block must hold).
+    /// The largest offset + 8·cn (the values a block must hold).
     pub(super) needs: usize,
+    /// Channels per pixel (1 or 3).
+    cn: usize,
 }
 
 /// What source row `sy` does to the output in the fractional INTER_AREA fold.
@@ -166,15 +168,17 @@ impl AreaTaps {
     }
 
     /// Rebuilds the tables from the column runs and the vertical geometry, reusing the buffers.
-    /// Source column `p` is pixel `pixel(p)` of the interleaved block.
+    /// Source column `p` is pixel `pixel(p)` of the interleaved block of `cn` (1 or 3) channels.
     pub(super) fn rebuild(
         &mut self,
         runs: &[AreaRun],
         starts: &[usize],
-        src_h: usize,
+        [src_h, cn]: [usize; 2],
         scale_y: f32,
         pixel: impl Fn(usize) -> usize,
     ) {
+        assert!(cn == 1 || cn == 3, "{cn} channels");
+        self.cn = cn;
         let dst_w = starts.len().saturating_sub(1);
         let terms = |dx: usize| {
             runs[starts[dx]..starts[dx + 1]]
@@ -201,9 +205,9 @@ impl AreaTaps {
                 self.cols.push(dx as u32);
                 for (p, alpha) in terms(dx) {
                     let px = pixel(p);
-                    self.offsets.push((3 * BLOCK8 * px) as u32);
+                    self.offsets.push((cn * BLOCK8 * px) as u32);
                     self.alphas.push(alpha);
-                    self.needs = self.needs.max(3 * BLOCK8 * (px + 1));
+                    self.needs = self.needs.max(cn * BLOCK8 * (px + 1));
                 }
             }
             self.classes.push((taps, c0, self.cols.len()));
@@ -892,6 +896,18 @@ impl Resizer {
         if cn == 3 {
             return self.area_frac_rgb(src, dst);
         }
+        #[cfg(target_arch = "x86_64")]
+        if cn == 1 && crate::simd::use_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
+            return unsafe { self.area_frac_avx2(src, dst) };
+        }
+        self.area_frac_one_row(src, dst);
+    }
+
+    /// [`Resizer::area_frac_u8`] one source row at a time, any number of channels: the code the
+    /// SIMD kernels reproduce.
+    fn area_frac_one_row<S: RowSource>(&mut self, src: &S, dst: &mut ImageBuf<u8>) {
+        let cn = src.channels();
         let [src_h, _] = src.size_hw();
         let row_len = dst.width * cn;
         let Resizer {
@@ -926,7 +942,7 @@ impl Resizer {
         #[cfg(target_arch = "x86_64")]
         if crate::simd::use_avx2() {
             // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
-            return unsafe { self.area_frac_rgb_avx2(src, dst) };
+            return unsafe { self.area_frac_avx2(src, dst) };
         }
         let [src_h, src_w] = src.size_hw();
         let row_len = dst.width * 3;
@@ -1009,7 +1025,8 @@ impl Resizer {
         }
     }
 
-    /// [`Resizer::area_frac_rgb`] with eight source rows per block, one per AVX2 lane
+    /// [`Resizer::area_frac_u8`] of 1 or 3 channels with eight source rows per block, one per
+    /// AVX2 lane
     /// ([`AreaTaps`]): the rows' bytes are interleaved (`[value][row]`) and widened to float32
     /// where they are used, each lane performs the one-row code's multiplies and adds in its
     /// order (no FMA), and the column sums are transposed into rows, eight values × eight rows
@@ -1021,11 +1038,12 @@ impl Resizer {
     /// The CPU must support AVX2.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn area_frac_rgb_avx2<S: RowSource>(&mut self, src: &S, dst: &mut ImageBuf<u8>) {
+    unsafe fn area_frac_avx2<S: RowSource>(&mut self, src: &S, dst: &mut ImageBuf<u8>) {
         const B: usize = BLOCK8;
         let [src_h, src_w] = src.size_hw();
+        let cn = src.channels();
         let dst_w = dst.width;
-        let nv = 3 * dst_w;
+        let nv = cn * dst_w;
         let chunks = nv.div_ceil(8);
         let Resizer {
             area_x,
@@ -1040,15 +1058,16 @@ impl Resizer {
             area_taps_built,
             ..
         } = self;
-        if !*area_taps_built {
-            area_taps.rebuild(area_x, area_starts, src_h, *area_scale_y, |p| p);
+        // (The geometry's key has no channel count: the tables say theirs.)
+        if !*area_taps_built || area_taps.cn != cn {
+            area_taps.rebuild(area_x, area_starts, [src_h, cn], *area_scale_y, |p| p);
             *area_taps_built = true;
         }
         let tab = &*area_taps;
         assert!(tab.cols.len() == dst_w && tab.rows.len() == src_h);
         carry.clear();
         carry.resize(8 * chunks, 0.0);
-        block_u8.resize(B * 3 * src_w, 0);
+        block_u8.resize(B * cn * src_w, 0);
         // `[value][row]`, padded to whole chunks of eight values (the padding stays 0).
         block_acc.clear();
         block_acc.resize(B * 8 * chunks, 0.0);
@@ -1066,7 +1085,7 @@ impl Resizer {
             let reuse = uniform && prev_keys == Some(keys);
             prev_keys = Some(keys);
             if !reuse {
-                interleave_block(src, std::array::from_fn(y), block_bufs, block_u8);
+                interleave_block(src, cn, std::array::from_fn(y), block_bufs, block_u8);
                 area_columns(tab, block_u8, block_acc);
                 transpose_block(block_acc, block_rows, chunks);
             }
@@ -1138,8 +1157,9 @@ impl Resizer {
     }
 }
 
-/// Rows `ys` of an RGB source interleaved into `block` (`[value][row]`, 24 bytes per pixel): the
-/// rows' pixel runs straight from the source, their repeated border pixels copied afterwards.
+/// Rows `ys` of a source of `cn` channels interleaved into `block` (`[value][row]`, `8·cn`
+/// bytes per pixel): the rows' pixel runs straight from the source, their repeated border
+/// pixels copied afterwards.
 ///
 /// # Safety
 /// The CPU must support AVX2.
@@ -1147,11 +1167,12 @@ impl Resizer {
 #[target_feature(enable = "avx2")]
 unsafe fn interleave_block<S: RowSource>(
     src: &S,
+    cn: usize,
     ys: [usize; BLOCK8],
     bufs: &mut [Vec<u8>; BLOCK8],
     block: &mut [u8],
 ) {
-    const PX: usize = 3 * BLOCK8;
+    let px_len = cn * BLOCK8;
     let w = src.size_hw()[1];
     let [b0, b1, b2, b3, b4, b5, b6, b7] = bufs;
     let runs = [
@@ -1169,18 +1190,19 @@ unsafe fn interleave_block<S: RowSource>(
     assert!(runs
         .iter()
         .all(|r| (r.left, r.mid.len(), r.right) == (left, n, right)));
-    assert!(n >= 3 && left + n / 3 + right == w && block.len() >= PX * w);
+    assert!(cn >= 1 && n >= cn && n % cn == 0);
+    assert!(left + n / cn + right == w && block.len() >= px_len * w);
     // SAFETY: the CPU supports AVX2 (this function's contract).
-    unsafe { crate::simd::interleave8_u8_avx2(runs.map(|r| r.mid), &mut block[PX * left..]) };
-    let (head, rest) = block.split_at_mut(PX * left);
-    let (first, _) = rest.split_at(PX);
-    for px in head.chunks_exact_mut(PX) {
+    unsafe { crate::simd::interleave8_u8_avx2(runs.map(|r| r.mid), &mut block[px_len * left..]) };
+    let (head, rest) = block.split_at_mut(px_len * left);
+    let (first, _) = rest.split_at(px_len);
+    for px in head.chunks_exact_mut(px_len) {
         px.copy_from_slice(first);
     }
-    let end = PX * (left + n / 3);
-    let (body, tail) = block[..PX * w].split_at_mut(end);
-    let last = &body[end - PX..];
-    for px in tail.chunks_exact_mut(PX) {
+    let end = px_len * (left + n / cn);
+    let (body, tail) = block[..px_len * w].split_at_mut(end);
+    let last = &body[end - px_len..];
+    for px in tail.chunks_exact_mut(px_len) {
         px.copy_from_slice(last);
     }
 }
@@ -1218,7 +1240,7 @@ impl BlockValue for f32 {
 }
 
 /// The column sums of a block of eight interleaved rows (`[value][row]`, bytes or their float32)
-/// into `acc` (`[value][row]`, value `3·dx + c`): per lane, `0 + p·alpha + ...` over the
+/// into `acc` (`[value][row]`, value `cn·dx + c`): per lane, `0 + p·alpha + ...` over the
 /// column's terms in table order, in float32 without FMA (the one-row code's operations). Each
 /// class of columns runs with its number of terms as a constant where it is small.
 ///
@@ -1227,7 +1249,7 @@ impl BlockValue for f32 {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 pub(super) unsafe fn area_columns<V: BlockValue>(tab: &AreaTaps, block: &[V], acc: &mut [f32]) {
-    assert!(tab.needs <= block.len() && 3 * BLOCK8 * tab.cols.len() <= acc.len());
+    assert!(tab.needs <= block.len() && tab.cn * BLOCK8 * tab.cols.len() <= acc.len());
     assert!(tab.offsets.len() == tab.alphas.len());
     let mut t0 = 0;
     for &(taps, c0, c1) in &tab.classes {
@@ -1237,28 +1259,32 @@ pub(super) unsafe fn area_columns<V: BlockValue>(tab: &AreaTaps, block: &[V], ac
         let (offs, alphas) = (&tab.offsets[t0..t0 + n], &tab.alphas[t0..t0 + n]);
         t0 += n;
         macro_rules! fixed {
-            ($($t:literal)*) => {
+            ($cn:literal; $($t:literal)*) => {
                 match taps {
-                    $($t => area_class::<V, $t>(cols, offs, alphas, taps, block, acc),)*
-                    _ => area_class::<V, 0>(cols, offs, alphas, taps, block, acc),
+                    $($t => area_class::<V, $t, $cn>(cols, offs, alphas, taps, block, acc),)*
+                    _ => area_class::<V, 0, $cn>(cols, offs, alphas, taps, block, acc),
                 }
             };
         }
-        // SAFETY: the CPU supports AVX2; every offset + 24 <= tab.needs <= block.len(), the
+        // SAFETY: the CPU supports AVX2; every offset + 8·cn <= tab.needs <= block.len(), the
         // class's terms are `taps` per column and its columns are < cols.len().
-        fixed!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20);
+        if tab.cn == 3 {
+            fixed!(3; 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20);
+        } else {
+            fixed!(1; 1 2 3 4 5 6 7 8);
+        }
     }
 }
 
 /// One class of [`area_columns`]: `taps` terms per column, `T` of them as a constant (`T = 0`:
-/// the count is read at run time).
+/// the count is read at run time), `CN` channels per pixel.
 ///
 /// # Safety
 /// The CPU must support AVX2; `offs` and `alphas` hold `taps` entries per column of `cols`,
-/// every offset + 24 is at most `block.len()`, and `acc` holds 24 values per output column.
+/// every offset + 8·CN is at most `block.len()`, and `acc` holds 8·CN values per output column.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn area_class<V: BlockValue, const T: usize>(
+unsafe fn area_class<V: BlockValue, const T: usize, const CN: usize>(
     cols: &[u32],
     offs: &[u32],
     alphas: &[f32],
@@ -1276,19 +1302,19 @@ unsafe fn area_class<V: BlockValue, const T: usize>(
         .zip(offs.chunks_exact(taps))
         .zip(alphas.chunks_exact(taps))
     {
-        let mut sum = [_mm256_setzero_ps(); 3];
+        let mut sum = [_mm256_setzero_ps(); CN];
         for t in 0..taps {
             let a = _mm256_set1_ps(alphas[t]);
-            // SAFETY: offset + 24 <= block.len() (the caller's contract); this reads the eight
-            // rows' values of the pixel's channel c.
+            // SAFETY: offset + 8·CN <= block.len() (the caller's contract); this reads the
+            // eight rows' values of the pixel's channel c.
             let q = base.add(offs[t] as usize);
             for (c, v) in sum.iter_mut().enumerate() {
                 *v = _mm256_add_ps(*v, _mm256_mul_ps(V::load8(q.add(B * c)), a));
             }
         }
         for (c, v) in sum.iter().enumerate() {
-            // SAFETY: values (3dx + c)·8 .. + 8 lie inside `acc` (the caller's contract).
-            _mm256_storeu_ps(out.add(B * (3 * dx as usize + c)), *v);
+            // SAFETY: values (CN·dx + c)·8 .. + 8 lie inside `acc` (the caller's contract).
+            _mm256_storeu_ps(out.add(B * (CN * dx as usize + c)), *v);
         }
     }
 }
@@ -2070,6 +2096,53 @@ mod tests {
         let mut outcf = target(44, 31);
         resizer.resize_u8_auto(&out4, &mut outcf);
         assert_eq!(outcf.data, pcf, "176x124 -> 44x31");
+    }
+
+    #[test]
+    fn one_channel_area_kernel_equals_the_one_row_code() {
+        // Masks (1 channel) go through the eight-rows kernel on AVX2 CPUs; the one-row code
+        // is what it reproduces, value for value.
+        let (h, w) = (83, 61);
+        let data: Vec<u8> = (0..h * w).map(|i| ((i * 89 + i / 5) % 256) as u8).collect();
+        let src = image(data, &[h, w]);
+        // A binary mask as the colour model builds them.
+        let mask = image(
+            (0..h * w)
+                .map(|i| u8::from((20..60).contains(&(i / w)) && (9..40).contains(&(i % w))))
+                .collect(),
+            &[h, w],
+        );
+        let sizes = [
+            (40, 29),
+            (13, 11),
+            (8, 7),
+            (80, 60),
+            (30, 2),
+            (20, 1),
+            (33, 11),
+        ];
+        for img in [&src, &mask] {
+            for (dh, dw) in sizes {
+                let mut resizer = Resizer::new();
+                let mut got = target(dh, dw);
+                resizer.resize_u8(img, &mut got, Interp::Area);
+                let mut want = target(dh, dw);
+                want.reshape(dh, dw, 1);
+                let mut scalar = Resizer::new();
+                assert_eq!(scalar.plan([h, w], [dh, dw], Interp::Area), Path::AreaFrac);
+                scalar.area_frac_one_row(img, &mut want);
+                assert_eq!(got.data, want.data, "{dh}x{dw}");
+                // The same resizer on an RGB image of the same geometry rebuilds its tables.
+                let rgb = image(
+                    img.data.iter().flat_map(|&v| [v, v, v]).collect(),
+                    &[h, w, 3],
+                );
+                let mut three = target(dh, dw);
+                resizer.resize_u8(&rgb, &mut three, Interp::Area);
+                let first: Vec<u8> = three.data.iter().step_by(3).copied().collect();
+                assert_eq!(first, want.data, "{dh}x{dw} RGB after gray");
+            }
+        }
     }
 
     #[test]
