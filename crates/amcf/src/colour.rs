@@ -160,21 +160,21 @@ impl ColourModel {
         assert_eq!(fg_mask.size_hw(), patch.size_hw(), "fg mask size");
         assert_eq!(bg_mask.size_hw(), patch.size_hw(), "bg mask size");
         // The counts are all zero here: `blend` clears each one as it reads it.
-        let (mut fg_sum, mut bg_sum) = (0u64, 0u64);
         let masks = fg_mask.data.iter().zip(&bg_mask.data);
         self.touched.clear();
-        for ([r, g, b], (&mf, &mb)) in rgb_pixels(patch).zip(masks) {
-            let bin = hist_index(r, g, b);
-            if !self.visited[bin] {
-                self.visited[bin] = true;
-                // HIST_LEN = 2^15 bins: the index fits.
-                self.touched.push(bin as u32);
-            }
-            self.fg_count[bin] += u64::from(mf);
-            self.bg_count[bin] += u64::from(mb);
-            fg_sum += u64::from(mf);
-            bg_sum += u64::from(mb);
-        }
+        let counts = Counts {
+            fg: as_bins(&mut self.fg_count),
+            bg: as_bins(&mut self.bg_count),
+            visited: as_bins(&mut self.visited),
+            touched: &mut self.touched,
+        };
+        // RGB patches (the tracker's) with the channel count as a constant.
+        let (fg_sum, bg_sum) = if patch.channels == 3 {
+            let pixels = patch.data.chunks_exact(3).map(|p| [p[0], p[1], p[2]]);
+            counts.add(pixels.take(patch.width * patch.height), masks)
+        } else {
+            counts.add(rgb_pixels(patch), masks)
+        };
         let touched = &self.touched;
         blend(
             &mut self.fg,
@@ -202,16 +202,24 @@ impl ColourModel {
     /// Computed in f32, as the reference's single-precision histograms do (§13 step 1).
     pub fn likelihood(&self, patch: &ImageBuf<u8>, out: &mut Vec<f32>) {
         out.clear();
-        out.extend(rgb_pixels(patch).map(|[r, g, b]| {
+        let (fg, bg) = (bins_of(&self.fg), bins_of(&self.bg));
+        let p = |[r, g, b]: [u8; 3]| {
             let bin = hist_index(r, g, b);
-            let (f, b) = (self.fg[bin], self.bg[bin]);
+            let (f, b) = (fg[bin], bg[bin]);
             let s = f + b;
             if s > 0.0 {
                 f / s
             } else {
                 0.0
             }
-        }));
+        };
+        // RGB patches (the tracker's) with the channel count as a constant.
+        if patch.channels == 3 {
+            let pixels = patch.data.chunks_exact(3).map(|p| [p[0], p[1], p[2]]);
+            out.extend(pixels.take(patch.width * patch.height).map(p));
+        } else {
+            out.extend(rgb_pixels(patch).map(p));
+        }
     }
 
     /// Colour response (§13): mean of the likelihood over every norm_target_sz box, top-left anchored,
@@ -234,6 +242,51 @@ impl ColourModel {
             out,
             &mut scratch.integral,
         );
+    }
+}
+
+/// A per-bin buffer as an array of [`HIST_LEN`] values (every one is allocated with that
+/// length), so that indexing it with a [`hist_index`] needs no bounds check.
+fn as_bins<T>(v: &mut [T]) -> &mut [T; HIST_LEN] {
+    v.try_into().expect("per-bin buffers hold HIST_LEN values")
+}
+
+/// [`as_bins`] for reading.
+fn bins_of<T>(v: &[T]) -> &[T; HIST_LEN] {
+    v.try_into().expect("per-bin buffers hold HIST_LEN values")
+}
+
+/// The mask-weighted bin counts of one frame being learned, and the bins it touched.
+struct Counts<'a> {
+    fg: &'a mut [u64; HIST_LEN],
+    bg: &'a mut [u64; HIST_LEN],
+    visited: &'a mut [bool; HIST_LEN],
+    touched: &'a mut Vec<u32>,
+}
+
+impl Counts<'_> {
+    /// Adds every pixel's mask values to its bin (marking the bins it is the first to reach);
+    /// returns the sums of the fg and bg masks.
+    #[inline(always)]
+    fn add<'m>(
+        self,
+        pixels: impl Iterator<Item = [u8; 3]>,
+        masks: impl Iterator<Item = (&'m u8, &'m u8)>,
+    ) -> (u64, u64) {
+        let (mut fg_sum, mut bg_sum) = (0u64, 0u64);
+        for ([r, g, b], (&mf, &mb)) in pixels.zip(masks) {
+            let bin = hist_index(r, g, b);
+            if !self.visited[bin] {
+                self.visited[bin] = true;
+                // HIST_LEN = 2^15 bins: the index fits.
+                self.touched.push(bin as u32);
+            }
+            self.fg[bin] += u64::from(mf);
+            self.bg[bin] += u64::from(mb);
+            fg_sum += u64::from(mf);
+            bg_sum += u64::from(mb);
+        }
+        (fg_sum, bg_sum)
     }
 }
 
