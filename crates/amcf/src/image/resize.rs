@@ -1342,7 +1342,8 @@ pub(super) unsafe fn transpose_block(acc: &[f32], rows: &mut [f32], chunks: usiz
 }
 
 /// One source row's column sums `a` (whole chunks of eight values) folded into the output rows
-/// `out` (`nv` values each) and the row being accumulated, `carry`, as its [`RowStep`] says.
+/// `out` (`nv` values each) and the row being accumulated, `carry`, as its [`RowStep`] says:
+/// one loop per kind of step, so that a row inside an output row is one vector add per chunk.
 ///
 /// # Safety
 /// The CPU must support AVX2; `a` and `carry` hold whole chunks of eight values covering `nv`.
@@ -1358,40 +1359,77 @@ pub(super) unsafe fn fold_row(
 ) {
     use std::arch::x86_64::*;
     assert!(a.len() == carry.len() && a.len() >= nv && a.len() % 8 == 0);
-    for k in 0..a.len() / 8 {
-        // SAFETY: chunk k lies inside `a` and `carry` (asserted above).
-        let (x, mut c) = unsafe {
-            (
-                _mm256_loadu_ps(a.as_ptr().add(8 * k)),
-                _mm256_loadu_ps(carry.as_ptr().add(8 * k)),
-            )
-        };
-        match step {
-            RowStep::Add => c = _mm256_add_ps(c, x),
-            RowStep::Emit {
-                dy,
-                beta,
-                negligible,
-            } => {
-                let o;
-                if negligible {
-                    o = _mm256_add_ps(c, x);
-                    c = _mm256_setzero_ps();
-                } else {
-                    o = _mm256_add_ps(c, _mm256_mul_ps(x, _mm256_set1_ps(1.0 - beta)));
-                    c = _mm256_mul_ps(x, _mm256_set1_ps(beta));
-                }
-                if dy < dst_h {
-                    let n = (nv - 8 * k).min(8);
-                    let at = dy * nv + 8 * k;
-                    // SAFETY: the CPU supports AVX2.
-                    unsafe { store_u8_rounded(o, &mut out[at..at + n]) };
+    let chunks = a.len() / 8;
+    let (ap, cp) = (a.as_ptr(), carry.as_mut_ptr());
+    let RowStep::Emit {
+        dy,
+        beta,
+        negligible,
+    } = step
+    else {
+        // RowStep::Add: carry += a.
+        for k in 0..chunks {
+            // SAFETY: chunk k lies inside `a` and `carry` (asserted above).
+            unsafe {
+                let c = _mm256_add_ps(
+                    _mm256_loadu_ps(cp.add(8 * k)),
+                    _mm256_loadu_ps(ap.add(8 * k)),
+                );
+                _mm256_storeu_ps(cp.add(8 * k), c);
+            }
+        }
+        return;
+    };
+    // The output row, if it exists: its whole chunks of eight bytes, then the rest.
+    let mut row = if dy < dst_h {
+        Some(&mut out[dy * nv..(dy + 1) * nv])
+    } else {
+        None
+    };
+    let whole = nv / 8;
+    let (keep, give) = (_mm256_set1_ps(1.0 - beta), _mm256_set1_ps(beta));
+    for k in 0..chunks {
+        // SAFETY: chunk k lies inside `a` and `carry` (asserted above); a whole chunk's eight
+        // bytes lie inside the output row (k < nv / 8).
+        unsafe {
+            let (x, c) = (
+                _mm256_loadu_ps(ap.add(8 * k)),
+                _mm256_loadu_ps(cp.add(8 * k)),
+            );
+            let (o, next) = if negligible {
+                (_mm256_add_ps(c, x), _mm256_setzero_ps())
+            } else {
+                (
+                    _mm256_add_ps(c, _mm256_mul_ps(x, keep)),
+                    _mm256_mul_ps(x, give),
+                )
+            };
+            _mm256_storeu_ps(cp.add(8 * k), next);
+            if let Some(row) = row.as_deref_mut() {
+                if k < whole {
+                    store_u8_rounded_8(o, row.as_mut_ptr().add(8 * k));
+                } else if 8 * k < nv {
+                    store_u8_rounded(o, &mut row[8 * k..]);
                 }
             }
         }
-        // SAFETY: as above.
-        unsafe { _mm256_storeu_ps(carry.as_mut_ptr().add(8 * k), c) };
     }
+}
+
+/// [`store_u8_rounded`] of all eight lanes of `v` to `out`.
+///
+/// # Safety
+/// The CPU must support AVX2, and `out` must point to eight writable bytes.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn store_u8_rounded_8(v: std::arch::x86_64::__m256, out: *mut u8) {
+    use std::arch::x86_64::*;
+    // As `store_u8_rounded`: half to even, saturated to 0..=255 by the packs.
+    let i = _mm256_cvtps_epi32(v);
+    let w = _mm_packs_epi32(_mm256_castsi256_si128(i), _mm256_extracti128_si256::<1>(i));
+    // SAFETY: eight bytes at `out` (the caller's contract).
+    unsafe { _mm_storel_epi64(out.cast(), _mm_packus_epi16(w, w)) };
 }
 
 /// The transpose of an 8×8 block of float32 (`m[i]` lane `j` → result `j` lane `i`).
