@@ -138,8 +138,9 @@ fn strip_state_word(line: &str) -> &str {
     }
 }
 
-/// Parses a ground-truth text (one `x,y,w,h` row per frame, see [`parse_rows`] rules); `path`
-/// only names the source in errors.
+/// Parses a ground-truth text: one `x,y,w,h` row per frame, values separated by commas,
+/// spaces, tabs or a mix, `NaN` allowed (a frame without a box), blank trailing lines
+/// tolerated. `path` only names the source in errors; a text without boxes is an error.
 pub fn parse_groundtruth(text: &str, path: &Path) -> Result<Vec<BBox>> {
     let (boxes, _) = parse_rows(text, path, false)?;
     if boxes.is_empty() {

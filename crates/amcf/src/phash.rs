@@ -180,7 +180,7 @@ impl PerceptualHash {
 
     /// pHash bits of an RGB u8 patch of the configured size: rgb2gray (u8, rounded), orthonormal dct2 top-left
     /// S×S block (f64), bit = coef >= median(block) (mean of the two middle values for an even count). `bits` is
-    /// resized to S*S (row-major [k_row][k_col], 0/1).
+    /// resized to S*S (row-major `[k_row][k_col]`, 0/1).
     ///
     /// # Panics
     /// If the patch size differs from the size given to [`new`](Self::new) (a caller bug).

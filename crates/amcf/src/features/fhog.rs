@@ -7,7 +7,7 @@
 //! acos lookup table, its indexing and every float operation order that matters are kept.
 //!
 //! Pipeline, with internal buffers in plain row-major order:
-//! 1. [`gradient_mag`]: per pixel, the colour channel with the largest squared gradient, its
+//! 1. `gradient_mag`: per pixel, the colour channel with the largest squared gradient, its
 //!    magnitude `M` and its orientation `O ∈ [0, 2π)` from the acos table.
 //! 2. Histogram of 18 contrast-sensitive bins per cell: hard orientation bin, bilinear spatial
 //!    split, visiting pixels column by column as the reference does (so that the float sums

@@ -30,8 +30,9 @@ pub(crate) fn rgb_pixels(img: &ImageBuf<u8>) -> impl Iterator<Item = [u8; 3]> + 
     })
 }
 
-/// [`rgb2gray`] of every pixel of `img` into `out` (`h·w` values, row-major), read as
-/// [`rgb_pixels`] reads it; with AVX2 four pixels at a time through the same float64 operations.
+/// [`rgb2gray`] of every pixel of `img` into `out` (`h·w` values, row-major; a 1- or 2-channel
+/// image is read as gray in all three channels); with AVX2 four pixels at a time through the
+/// same float64 operations.
 ///
 /// # Panics
 /// If `out.len() != img.height * img.width` (a caller bug, not a data condition).

@@ -25,9 +25,9 @@ pub type C32 = rustfft::num_complex::Complex<f32>;
 /// − i·Σ (x[s] − x[n−s])·sin(2πsk/n)` (plus `x[n/2]·(−1)^k` for even `n`), `k = 0..=n/2`, with
 /// the terms added in order of `s` (no fused multiply-add), eight signals per group of SIMD
 /// lanes. The scale filter transforms hundreds of 51-point rows a frame; one FFT per row
-/// spends most of its time outside the arithmetic, this spends it in lanes. When [`LaneFft`]
+/// spends most of its time outside the arithmetic, this spends it in lanes. When `LaneFft`
 /// takes `n` (51 = 3·17 does), the sums are replaced by an FFT of two signals per lane
-/// ([`PairedSignals`]); the direct sums remain for the other lengths. The values are those of
+/// (`PairedSignals`); the direct sums remain for the other lengths. The values are those of
 /// a mathematically equal sum, not bit for bit realfft's (about 1e-7 relative).
 #[derive(Debug, Clone)]
 pub struct RealDft {

@@ -14,7 +14,7 @@
 //!   is evaluated in float32.
 //!
 //! Per-size coefficient tables are kept in [`Resizer`] and reused while the geometry repeats.
-//! `uint8` sources are read one row at a time through [`RowSource`], so that a crop of a frame
+//! `uint8` sources are read one row at a time through a row source, so that a crop of a frame
 //! can be resized without first being copied out of it (§3.5).
 
 use super::ImageBuf;
