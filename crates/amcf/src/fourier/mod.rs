@@ -714,6 +714,9 @@ pub struct Fft2 {
     odd_columns: Option<OddColumns>,
     /// Rows of odd length, two real rows per complex transform in SIMD lanes ([`PairedRows`]).
     paired_rows: Option<PairedRows>,
+    /// The inverse row transforms when the forward ones are [`PrimeRows`] (which has no
+    /// inverse): rows in pairs as well.
+    inverse_rows: Option<PairedRows>,
 }
 
 /// The forward real FFT of rows whose complex FFT rustfft does with one of its generated prime
@@ -897,6 +900,7 @@ impl Fft2 {
             prime_rows: None,
             odd_columns: OddColumns::new(h),
             paired_rows: None,
+            inverse_rows: None,
         };
         // Even rows 2N with N a prime from 7 to 31: PrimeRows (measured cheaper there: 36×38
         // 31.2 vs 31.6 M instructions per frame); all other rows in pairs when LaneFft takes w.
@@ -904,6 +908,7 @@ impl Fft2 {
         let n = w / 2;
         if w % 2 == 0 && primes.contains(&n) && h >= 4 && f.rows_agree(PrimeRows::new(n)) {
             f.prime_rows = Some(PrimeRows::new(n));
+            f.inverse_rows = PairedRows::new(w);
         } else {
             f.paired_rows = PairedRows::new(w);
         }
@@ -1013,7 +1018,7 @@ impl Fft2 {
                 .process_with_scratch(&mut self.work, &mut self.scratch),
         }
         let scale = 1.0 / (h * w) as f32;
-        if let Some(rows) = self.paired_rows.as_mut() {
+        if let Some(rows) = self.paired_rows.as_mut().or(self.inverse_rows.as_mut()) {
             rows.inverse(&self.work, h, scale, out);
             return;
         }
@@ -1210,6 +1215,8 @@ mod tests {
             let mut f = Fft2::new([h, w]);
             assert_eq!(f.paired_rows.is_some(), paired, "{h}x{w}");
             assert_eq!(f.prime_rows.is_some(), w == 38, "{h}x{w}");
+            // PrimeRows has no inverse: 38's inverse rows go in pairs (the round trip below).
+            assert_eq!(f.inverse_rows.is_some(), w == 38, "{h}x{w}");
             let mut s = vec![C32::default(); f.spectrum_len()];
             f.forward(&x, &mut s);
             for k in 0..h {
