@@ -583,17 +583,18 @@ struct ColSplit {
     has_right: bool,
 }
 
-/// Adds the rows `y0..y1` of column `l` of a strip (all of them reaching both cell rows, the
-/// column both cell columns) to the histogram from the strip's weights and indices
-/// ([`strip_weights_avx2`]), in the order of [`histogram_column`].
+/// Adds the rows `y0..y1` of column `l` of a strip to the histogram from the strip's weights
+/// and indices ([`strip_weights_avx2`]), in the order of [`histogram_column`]: of the four
+/// corners top-left, bottom-left, top-right, bottom-right, those flagged `TL`, `BL`, `TR`, `BR`
+/// (the cells the column's and the rows' splits reach).
 ///
 /// # Safety
-/// Every index of the rows `y0..y1` in `idx` must be `bin·nb + off` with `bin < 18` and
-/// `off ≤ max_off` (as [`strip_weights_avx2`] writes them for rows whose `top` and `bottom` are
-/// at most `max_off`).
+/// Every index of the rows `y0..y1` in `idx` that a flagged corner uses must be `bin·nb + off`
+/// with `bin < 18` and `off ≤ max_off` (as [`strip_weights_avx2`] writes them for rows whose
+/// used `top` and `bottom` are at most `max_off`).
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn scatter_strip_column(
+unsafe fn scatter_strip_column<const TL: bool, const BL: bool, const TR: bool, const BR: bool>(
     hist: &mut [f32],
     (wts, idx): (&[f32], &[i32]),
     l: usize,
@@ -601,22 +602,38 @@ unsafe fn scatter_strip_column(
     col: ColSplit,
     [nb, max_off]: [usize; 2],
 ) {
+    // The cell columns used: `left` for the left corners, `right` for the right ones.
     let (left, right) = (col.left, col.right);
-    // Each index is `bin·nb + top` (or bottom) with the bin clamped to 17 and the offset at most
-    // `max_off`, plus a cell column at most `right`: below 18·nb when this holds.
-    assert!(l < 8 && hist.len() == N_BINS * nb && max_off + left.max(right) < nb);
+    let reach = match (TL || BL, TR || BR) {
+        (true, true) => left.max(right),
+        (true, false) => left,
+        (false, true) => right,
+        (false, false) => 0,
+    };
+    // Each used index is `bin·nb + top` (or bottom) with the bin clamped to 17 and the offset
+    // at most `max_off`, plus a used cell column at most `reach`: below 18·nb when this holds.
+    assert!(l < 8 && hist.len() == N_BINS * nb && max_off + reach < nb);
+    let h = hist.as_mut_ptr();
     for (w, i) in wts[32 * y0..32 * y1]
         .chunks_exact(32)
         .zip(idx[16 * y0..16 * y1].chunks_exact(16))
     {
         let (top, bottom) = (i[l] as usize, i[8 + l] as usize);
-        // SAFETY: below 17·nb + max_off + right < 18·nb = hist.len() (this function's contract
+        // SAFETY: below 17·nb + max_off + reach < 18·nb = hist.len() (this function's contract
         // and the assertion above).
         unsafe {
-            *hist.get_unchecked_mut(top + left) += w[l];
-            *hist.get_unchecked_mut(bottom + left) += w[8 + l];
-            *hist.get_unchecked_mut(top + right) += w[16 + l];
-            *hist.get_unchecked_mut(bottom + right) += w[24 + l];
+            if TL {
+                *h.add(top + left) += w[l];
+            }
+            if BL {
+                *h.add(bottom + left) += w[8 + l];
+            }
+            if TR {
+                *h.add(top + right) += w[16 + l];
+            }
+            if BR {
+                *h.add(bottom + right) += w[24 + l];
+            }
         }
     }
 }
@@ -626,6 +643,8 @@ unsafe fn scatter_strip_column(
 /// [`histogram_column`]'s float operations in its order (no FMA): `wts` gets, per row, the
 /// top-left, bottom-left, top-right and bottom-right weights of the eight columns, `idx` the
 /// top and bottom indices. The columns' cells are `cols` (eight of them); `rows` has every row.
+/// Columns past the image's width (a last, partial strip) read other pixels or the buffers'
+/// padding: their lanes are computed and never used.
 ///
 /// # Safety
 /// The CPU must support AVX2.
@@ -643,7 +662,7 @@ unsafe fn strip_weights_avx2(
 ) {
     use std::arch::x86_64::*;
     let n = rows.len();
-    assert!(cols.len() == 8 && x0 + 8 <= w);
+    assert!(cols.len() == 8);
     assert!(n == 0 || ((n - 1) * w + x0 + 8 <= mag.len() && (n - 1) * w + x0 + 8 <= bins.len()));
     wts.resize(32 * n, 0.0);
     idx.resize(16 * n, 0);
@@ -797,12 +816,17 @@ impl Fhog {
         let (h, w) = (img.height, img.width);
         // Both are written in full below; resizing without clearing them first avoids filling
         // them every call.
-        self.mag.resize(h * w, 0.0);
-        self.bins.resize(h * w, 0);
+        // Eight values of padding past the last row, for the last strip's AVX2 loads.
+        self.mag.resize(h * w + 8, 0.0);
+        self.bins.resize(h * w + 8, 0);
         let table = bin_table();
         let half = table.len() / 2;
         let bin = |idx: usize, neg: bool| table[idx + if neg { half } else { 0 }];
-        let (mag, bins, gx) = (&mut self.mag[..], &mut self.bins[..h * w], &mut self.gx_row);
+        let (mag, bins, gx) = (
+            &mut self.mag[..h * w],
+            &mut self.bins[..h * w],
+            &mut self.gx_row,
+        );
         #[cfg(target_arch = "x86_64")]
         if img.channels == 3 && w >= AVX2_MIN_WIDTH && crate::simd::use_avx2() {
             // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
@@ -906,11 +930,13 @@ impl Fhog {
                 });
             }
             let cols = &self.cols[..];
+            // The largest row offset a split uses: `top` of the rows reaching their upper cell,
+            // `bottom` of those reaching the lower one.
             #[cfg(target_arch = "x86_64")]
             let max_off = rows
                 .iter()
-                .filter(|r| r.has_lo && r.has_hi)
-                .map(|r| r.top.max(r.bottom))
+                .flat_map(|r| [r.has_lo.then_some(r.top), r.has_hi.then_some(r.bottom)])
+                .flatten()
                 .max()
                 .unwrap_or(0);
             // One run of rows of column `x`, in row order, by the copy of the loop body for the
@@ -941,57 +967,65 @@ impl Fhog {
                     scalar_run(hist, run, x);
                 }
             };
-            let mut x = 0;
-            while x < w0 {
-                // Eight columns that reach both of their cell columns: their weights in AVX2
-                // lanes first, then each column's pixels in the scalar order.
-                #[cfg(target_arch = "x86_64")]
-                if strips
-                    && !one_run_per_row
-                    && x + 8 <= w0
-                    && cols[x..x + 8].iter().all(|c| c.has_left && c.has_right)
-                {
+            #[cfg(target_arch = "x86_64")]
+            if strips && !one_run_per_row {
+                // Eight columns at a time (fewer in the last strip): their weights in AVX2
+                // lanes first, then each column's pixels, run by run, in the scalar order,
+                // adding to the corners that the column's and the run's splits reach.
+                for x in (0..w0).step_by(8) {
+                    let n = (w0 - x).min(8);
+                    let lanes: [ColSplit; 8] =
+                        std::array::from_fn(|l| if l < n { cols[x + l] } else { cols[x] });
                     let (wts, idx) = (&mut self.strip_wts, &mut self.strip_idx);
-                    // SAFETY: the CPU supports AVX2 (checked by `use_avx2`).
+                    // SAFETY: the CPU supports AVX2 (checked by `use_avx2`); `mag` and `bins`
+                    // hold eight values of padding past the last row (`gradient_bins`).
                     unsafe {
-                        strip_weights_avx2(
-                            (mag, bins),
-                            [w, x, nb],
-                            rows,
-                            &cols[x..x + 8],
-                            norm,
-                            wts,
-                            idx,
-                        )
+                        strip_weights_avx2((mag, bins), [w, x, nb], rows, &lanes, norm, wts, idx)
                     };
                     let strip = (&wts[..], &idx[..]);
-                    for l in 0..8 {
-                        for &run in runs {
-                            let (y0, y1, lo, hi) = run;
-                            if lo && hi {
-                                let bounds = [nb, max_off];
-                                // SAFETY: these rows reach both cell rows, so their offsets are
-                                // at most `max_off`; the strip's bins are clamped to 17.
-                                unsafe {
-                                    scatter_strip_column(
-                                        hist,
-                                        strip,
-                                        l,
-                                        (y0, y1),
-                                        cols[x + l],
-                                        bounds,
-                                    )
+                    let bounds = [nb, max_off];
+                    for (l, &col) in lanes[..n].iter().enumerate() {
+                        for &(y0, y1, lo, hi) in runs {
+                            let (cl, cr) = (col.has_left, col.has_right);
+                            macro_rules! corners {
+                                ($($tl:literal $bl:literal $tr:literal $br:literal)*) => {
+                                    match (cl && lo, cl && hi, cr && lo, cr && hi) {
+                                        $(($tl, $bl, $tr, $br) => {
+                                            // SAFETY: the used offsets are at most `max_off`
+                                            // (the rows' flags) and the strip's bins are
+                                            // clamped to 17.
+                                            unsafe {
+                                                scatter_strip_column::<$tl, $bl, $tr, $br>(
+                                                    hist, strip, l, (y0, y1), col, bounds,
+                                                )
+                                            }
+                                        })*
+                                        _ => {}
+                                    }
                                 };
-                            } else {
-                                scalar_run(hist, run, x + l);
                             }
+                            corners!(
+                                true true true true
+                                true false true false
+                                false true false true
+                                true true false false
+                                true false false false
+                                false true false false
+                                false false true true
+                                false false true false
+                                false false false true
+                            );
                         }
                     }
-                    x += 8;
-                    continue;
                 }
+            } else {
+                for x in 0..w0 {
+                    scalar_column(hist, x);
+                }
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            for x in 0..w0 {
                 scalar_column(hist, x);
-                x += 1;
             }
         }
 
@@ -1626,8 +1660,9 @@ mod tests {
             seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
             (seed >> 24) as u8
         };
-        // Grids with no strip, one, a partial one and many; smooth areas (runs of equal bins
-        // down a column) and noise.
+        // Grids of one strip, a partial one and many (widths used up to a multiple of 8, 4 or
+        // neither; the scale filter's 15x32), grids one cell wide or high; smooth areas (runs of
+        // equal bins down a column) and noise.
         for (h, w) in [
             (32, 15),
             (41, 12),
@@ -1636,6 +1671,12 @@ mod tests {
             (112, 200),
             (9, 70),
             (200, 33),
+            (15, 32),
+            (12, 30),
+            (8, 6),
+            (5, 9),
+            (40, 4),
+            (124, 176),
         ] {
             let data: Vec<u8> = (0..h * w * 3)
                 .map(|i| {
