@@ -180,14 +180,9 @@ impl FolderSource {
             Decoding::InTurn | Decoding::Ahead(0) => Ok(Box::new(self)),
             Decoding::Ahead(n) => Ok(Box::new(Prefetch::new(label, n, self)?)),
             Decoding::First => {
+                // The source is fused after an error, so this stops at the first one.
                 let mut frames = Vec::with_capacity(self.len());
-                for frame in self {
-                    let failed = frame.is_err();
-                    frames.push(frame);
-                    if failed {
-                        break;
-                    }
-                }
+                frames.extend(self);
                 Ok(Box::new(frames.into_iter()))
             }
         }
