@@ -9,6 +9,22 @@ use crate::image::ImageBuf;
 
 /// `out[k] += Σ_d |spec_d[k]|²`, the channel-summed energy of a multi-channel spectrum.
 pub fn add_energy(spec: &[C32], bins: usize, out: &mut [f32]) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::simd::use_avx2() {
+        // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
+        return unsafe { add_energy_avx2(spec, bins, out) };
+    }
+    add_energy_body(spec, bins, out);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn add_energy_avx2(spec: &[C32], bins: usize, out: &mut [f32]) {
+    add_energy_body(spec, bins, out);
+}
+
+#[inline(always)]
+fn add_energy_body(spec: &[C32], bins: usize, out: &mut [f32]) {
     for chan in spec.chunks_exact(bins) {
         for (o, v) in out.iter_mut().zip(chan) {
             *o += v.norm_sqr();
@@ -63,6 +79,36 @@ impl CorrelationFilter {
         extra_den: Option<&[f32]>,
         rate: Option<f32>,
     ) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::use_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
+            return unsafe { self.learn_avx2(x, yc, extra_num, extra_den, rate) };
+        }
+        self.learn_body(x, yc, extra_num, extra_den, rate);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn learn_avx2(
+        &mut self,
+        x: &[C32],
+        yc: &[C32],
+        extra_num: Option<&[C32]>,
+        extra_den: Option<&[f32]>,
+        rate: Option<f32>,
+    ) {
+        self.learn_body(x, yc, extra_num, extra_den, rate);
+    }
+
+    #[inline(always)]
+    fn learn_body(
+        &mut self,
+        x: &[C32],
+        yc: &[C32],
+        extra_num: Option<&[C32]>,
+        extra_den: Option<&[f32]>,
+        rate: Option<f32>,
+    ) {
         let bins = self.bins;
         let (keep, take) = match rate {
             Some(g) => (1.0 - g, g),
@@ -84,7 +130,7 @@ impl CorrelationFilter {
             }
         }
         self.new_den.iter_mut().for_each(|v| *v = 0.0);
-        add_energy(x, bins, &mut self.new_den);
+        add_energy_body(x, bins, &mut self.new_den);
         if let Some(e) = extra_den {
             for (v, e) in self.new_den.iter_mut().zip(e) {
                 *v += e;
@@ -98,6 +144,28 @@ impl CorrelationFilter {
     /// Eq. (11) by linearity, one spectrum for all channels:
     /// `Σ_d c_d·conj(ĥ_d)⊙ẑ_d` with `ĥ_d = hf_num_d / (Σ hf_den + λ1)`.
     pub fn response_spectrum(&self, z: &[C32], weights: &[f32], lambda1: f32, out: &mut [C32]) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::use_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
+            return unsafe { self.response_spectrum_avx2(z, weights, lambda1, out) };
+        }
+        self.response_spectrum_body(z, weights, lambda1, out);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn response_spectrum_avx2(
+        &self,
+        z: &[C32],
+        weights: &[f32],
+        lambda1: f32,
+        out: &mut [C32],
+    ) {
+        self.response_spectrum_body(z, weights, lambda1, out);
+    }
+
+    #[inline(always)]
+    fn response_spectrum_body(&self, z: &[C32], weights: &[f32], lambda1: f32, out: &mut [C32]) {
         let bins = self.bins;
         out.iter_mut().for_each(|v| *v = C32::default());
         for ((num, zd), &c) in self
@@ -125,6 +193,38 @@ impl CorrelationFilter {
         plane: &mut [f32],
         peaks: &mut [f32],
     ) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::use_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
+            return unsafe { self.channel_peaks_avx2(x, lambda1, fft, spec, plane, peaks) };
+        }
+        self.channel_peaks_body(x, lambda1, fft, spec, plane, peaks);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn channel_peaks_avx2(
+        &self,
+        x: &[C32],
+        lambda1: f32,
+        fft: &mut Fft2,
+        spec: &mut [C32],
+        plane: &mut [f32],
+        peaks: &mut [f32],
+    ) {
+        self.channel_peaks_body(x, lambda1, fft, spec, plane, peaks);
+    }
+
+    #[inline(always)]
+    fn channel_peaks_body(
+        &self,
+        x: &[C32],
+        lambda1: f32,
+        fft: &mut Fft2,
+        spec: &mut [C32],
+        plane: &mut [f32],
+        peaks: &mut [f32],
+    ) {
         let bins = self.bins;
         for ((num, xd), peak) in self
             .num
@@ -132,12 +232,33 @@ impl CorrelationFilter {
             .zip(x.chunks_exact(bins))
             .zip(peaks)
         {
-            for k in 0..bins {
-                spec[k] = num[k].conj() * xd[k] / (self.den[k] + lambda1);
-            }
+            channel_spectrum_body(num, xd, &self.den, lambda1, &mut spec[..bins]);
             fft.inverse(spec, plane);
-            *peak = plane.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+            *peak = max_of(plane);
         }
+    }
+}
+
+/// `values.iter().fold(−∞, f32::max)`, eight running maxima at a time: the maximum of the
+/// values other than NaN is exact in any order, so the result is the fold's.
+#[inline(always)]
+fn max_of(values: &[f32]) -> f32 {
+    let mut m = [f32::NEG_INFINITY; 8];
+    let mut chunks = values.chunks_exact(8);
+    for c in &mut chunks {
+        for (m, &v) in m.iter_mut().zip(c) {
+            *m = m.max(v);
+        }
+    }
+    let tail = chunks.remainder().iter().copied();
+    m.into_iter().chain(tail).fold(f32::NEG_INFINITY, f32::max)
+}
+
+/// `spec = conj(num)⊙x / (den + λ1)`: one channel's `conj(ĥ_d)⊙x̂_d` ([`CorrelationFilter::channel_peaks`]).
+#[inline(always)]
+fn channel_spectrum_body(num: &[C32], x: &[C32], den: &[f32], lambda1: f32, spec: &mut [C32]) {
+    for (((s, n), x), d) in spec.iter_mut().zip(num).zip(x).zip(den) {
+        *s = n.conj() * x / (d + lambda1);
     }
 }
 

@@ -340,6 +340,22 @@ impl ScaleFilter {
 
     /// Blends the model with the current sample spectrum.
     fn update_model(&mut self) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::use_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
+            return unsafe { self.update_model_avx2() };
+        }
+        self.update_model_body();
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn update_model_avx2(&mut self) {
+        self.update_model_body();
+    }
+
+    #[inline(always)]
+    fn update_model_body(&mut self) {
         let (rows, stride) = (self.rows, self.stride);
         let (keep, take) = if self.initialised {
             (1.0 - self.rate, self.rate)
