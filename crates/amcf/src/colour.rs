@@ -49,7 +49,10 @@ pub struct ColourModel {
     /// Mask-weighted counts per bin of the frame being learned.
     fg_count: Vec<u64>,
     bg_count: Vec<u64>,
-    /// The bins the patch's pixels fall in (each once), and a flag per bin for "in `touched`".
+    /// Scratch of the counting: both counts of a bin in one word ([`Counts`]); all 0 between
+    /// calls.
+    packed: Vec<u64>,
+    /// The bins with a nonzero count (each once), and a flag per bin for "in `touched`".
     touched: Vec<u32>,
     visited: Vec<bool>,
     /// `(bg_area, fg_area, target_sz, patch size)` the masks were last built for: they depend
@@ -75,6 +78,7 @@ impl ColourModel {
             bg_mask: ImageBuf::default(),
             fg_count: vec![0; HIST_LEN],
             bg_count: vec![0; HIST_LEN],
+            packed: vec![0; HIST_LEN],
             touched: Vec::with_capacity(HIST_LEN),
             visited: vec![false; HIST_LEN],
             masks_for: None,
@@ -160,21 +164,34 @@ impl ColourModel {
         assert_eq!(fg_mask.size_hw(), patch.size_hw(), "fg mask size");
         assert_eq!(bg_mask.size_hw(), patch.size_hw(), "bg mask size");
         // The counts are all zero here: `blend` clears each one as it reads it.
-        let masks = fg_mask.data.iter().zip(&bg_mask.data);
         self.touched.clear();
-        let counts = Counts {
+        let mut counts = Counts {
             fg: as_bins(&mut self.fg_count),
             bg: as_bins(&mut self.bg_count),
+            packed: as_bins(&mut self.packed),
             visited: as_bins(&mut self.visited),
             touched: &mut self.touched,
         };
-        // RGB patches (the tracker's) with the channel count as a constant.
-        let (fg_sum, bg_sum) = if patch.channels == 3 {
-            let pixels = patch.data.chunks_exact(3).map(|p| [p[0], p[1], p[2]]);
-            counts.add(pixels.take(patch.width * patch.height), masks)
+        // Pixels in runs of at most PACKED_PIXELS between flushes of the packed counts.
+        const P: usize = PACKED_PIXELS;
+        let px = patch.width * patch.height;
+        let (fgm, bgm) = (&fg_mask.data[..px.min(fg_mask.data.len())], &bg_mask.data);
+        let masks = fgm.chunks(P).zip(bgm.chunks(P));
+        if patch.channels == 3 {
+            // RGB patches (the tracker's): slices of equal length, no per-pixel counter.
+            for (rgb, (f, b)) in patch.data.chunks(3 * P).zip(masks) {
+                let pixels = rgb.chunks_exact(3).map(|p| [p[0], p[1], p[2]]);
+                counts.add(pixels, f.iter().zip(b));
+                counts.flush();
+            }
         } else {
-            counts.add(rgb_pixels(patch), masks)
-        };
+            let mut pixels = rgb_pixels(patch);
+            for (f, b) in masks {
+                counts.add(pixels.by_ref().take(f.len()), f.iter().zip(b));
+                counts.flush();
+            }
+        }
+        let (fg_sum, bg_sum) = counts.sums();
         let touched = &self.touched;
         blend(
             &mut self.fg,
@@ -260,33 +277,60 @@ fn bins_of<T>(v: &[T]) -> &[T; HIST_LEN] {
 struct Counts<'a> {
     fg: &'a mut [u64; HIST_LEN],
     bg: &'a mut [u64; HIST_LEN],
+    /// Per bin, the fg count plus 2³² times the bg count of the pixels since the last flush.
+    packed: &'a mut [u64; HIST_LEN],
     visited: &'a mut [bool; HIST_LEN],
     touched: &'a mut Vec<u32>,
 }
 
+/// Pixels counted into [`Counts::packed`] between flushes: at most 255 each, so each half of a
+/// packed count stays below 2³².
+const PACKED_PIXELS: usize = (u32::MAX / 255) as usize;
+
 impl Counts<'_> {
-    /// Adds every pixel's mask values to its bin (marking the bins it is the first to reach);
-    /// returns the sums of the fg and bg masks.
+    /// Adds every pixel's mask values to its packed bin count and lists the bins that get a
+    /// nonzero count (a bin whose pixels all have zero masks keeps a count of 0, which
+    /// [`blend`] treats as every bin outside the list, with the same formula). One
+    /// read-modify-write per pixel: the fg and bg values share a 64-bit counter. At most
+    /// [`PACKED_PIXELS`] pixels between [`Counts::flush`]es.
     #[inline(always)]
     fn add<'m>(
-        self,
+        &mut self,
         pixels: impl Iterator<Item = [u8; 3]>,
         masks: impl Iterator<Item = (&'m u8, &'m u8)>,
-    ) -> (u64, u64) {
-        let (mut fg_sum, mut bg_sum) = (0u64, 0u64);
+    ) {
         for ([r, g, b], (&mf, &mb)) in pixels.zip(masks) {
             let bin = hist_index(r, g, b);
-            if !self.visited[bin] {
+            let m = u64::from(mf) | u64::from(mb) << 32;
+            let old = self.packed[bin];
+            self.packed[bin] = old + m;
+            if old == 0 && m != 0 && !self.visited[bin] {
                 self.visited[bin] = true;
                 // HIST_LEN = 2^15 bins: the index fits.
                 self.touched.push(bin as u32);
             }
-            self.fg[bin] += u64::from(mf);
-            self.bg[bin] += u64::from(mb);
-            fg_sum += u64::from(mf);
-            bg_sum += u64::from(mb);
+        }
+    }
+
+    /// The sums of the fg and bg masks (of the counts flushed).
+    fn sums(&self) -> (u64, u64) {
+        let (mut fg_sum, mut bg_sum) = (0u64, 0u64);
+        for &bin in self.touched.iter() {
+            fg_sum += self.fg[bin as usize];
+            bg_sum += self.bg[bin as usize];
         }
         (fg_sum, bg_sum)
+    }
+
+    /// Moves the packed counts of the touched bins into the fg and bg counts.
+    #[inline(always)]
+    fn flush(&mut self) {
+        for &bin in self.touched.iter() {
+            let bin = bin as usize;
+            let p = std::mem::take(&mut self.packed[bin]);
+            self.fg[bin] += p & u64::from(u32::MAX);
+            self.bg[bin] += p >> 32;
+        }
     }
 }
 
@@ -537,6 +581,108 @@ mod tests {
             m.fg_hist()[w],
             (0.5 * f64::from((1.0f64 / 3.0) as f32) + 0.5) as f32
         );
+    }
+
+    /// §13's histogram update written out per bin (counts, `count/sum` in f64, the blend in
+    /// f64): what the packed counting with its bin list must give, bit for bit.
+    fn learn_naive(hist: &mut [f32], pixels: &[[u8; 3]], mask: &[u8], rate: Option<f32>) {
+        let mut count = vec![0u64; HIST_LEN];
+        for (&[r, g, b], &m) in pixels.iter().zip(mask) {
+            count[hist_index(r, g, b)] += u64::from(m);
+        }
+        let sum: u64 = mask.iter().map(|&m| u64::from(m)).sum();
+        for (h, &c) in hist.iter_mut().zip(&count) {
+            let new = if sum > 0 && c > 0 {
+                c as f64 / sum as f64
+            } else {
+                0.0
+            };
+            *h = match rate {
+                None => new as f32,
+                Some(lr) => {
+                    let lr = f64::from(lr);
+                    ((1.0 - lr) * f64::from(*h) + lr * new) as f32
+                }
+            };
+        }
+    }
+
+    #[test]
+    fn learning_equals_the_per_bin_formula() {
+        // Patches of few colours (bins shared by many pixels), masks of 0, 1, 2 and 255 with
+        // regions where both are 0, RGB and gray, assigned and then blended three times.
+        let (h, w) = (29, 37);
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let mask = |v: &mut dyn FnMut() -> u64| -> Vec<u8> {
+            (0..h * w)
+                .map(|i| {
+                    if i % 7 == 0 {
+                        0
+                    } else {
+                        [0, 1, 1, 2, 255][(v() % 5) as usize]
+                    }
+                })
+                .collect()
+        };
+        for channels in [3, 1] {
+            let mut m = ColourModel::new();
+            let (mut fg, mut bg) = (vec![0.0f32; HIST_LEN], vec![0.0f32; HIST_LEN]);
+            for (round, rate) in [None, Some(0.3), Some(0.04), Some(1.0)]
+                .into_iter()
+                .enumerate()
+            {
+                let data: Vec<u8> = (0..h * w * channels)
+                    .map(|_| [0u8, 9, 77, 130, 254][(next() % 5) as usize] + round as u8)
+                    .collect();
+                let patch = ImageBuf {
+                    height: h,
+                    width: w,
+                    channels,
+                    data,
+                };
+                let fm = ImageBuf {
+                    height: h,
+                    width: w,
+                    channels: 1,
+                    data: mask(&mut next),
+                };
+                let bm = ImageBuf {
+                    height: h,
+                    width: w,
+                    channels: 1,
+                    data: mask(&mut next),
+                };
+                m.learn_from_masks(&patch, &fm, &bm, rate);
+                let pixels: Vec<[u8; 3]> = rgb_pixels(&patch).collect();
+                learn_naive(&mut fg, &pixels, &fm.data, rate);
+                learn_naive(&mut bg, &pixels, &bm.data, rate);
+                let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(
+                    bits(m.fg_hist()),
+                    bits(&fg),
+                    "fg, {channels} ch, round {round}"
+                );
+                assert_eq!(
+                    bits(m.bg_hist()),
+                    bits(&bg),
+                    "bg, {channels} ch, round {round}"
+                );
+            }
+            // The scratch is left clean: all counts 0 and no bin marked.
+            assert!(m
+                .packed
+                .iter()
+                .chain(&m.fg_count)
+                .chain(&m.bg_count)
+                .all(|&c| c == 0));
+            assert!(m.visited.iter().all(|&v| !v));
+        }
     }
 
     #[test]
