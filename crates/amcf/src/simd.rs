@@ -209,11 +209,6 @@ mod imp {
         pub(crate) fn add(self, b: Self) -> Self {
             F32x4(unsafe { _mm_add_ps(self.0, b.0) })
         }
-        /// Lane-wise `a − b`.
-        #[inline(always)]
-        pub(crate) fn sub(self, b: Self) -> Self {
-            F32x4(unsafe { _mm_sub_ps(self.0, b.0) })
-        }
         /// Lane-wise `a · b`.
         #[inline(always)]
         pub(crate) fn mul(self, b: Self) -> Self {
@@ -383,11 +378,6 @@ mod imp {
         #[inline(always)]
         pub(crate) fn add(self, b: Self) -> Self {
             F32x4(std::array::from_fn(|i| self.0[i] + b.0[i]))
-        }
-        /// Lane-wise `a − b`.
-        #[inline(always)]
-        pub(crate) fn sub(self, b: Self) -> Self {
-            F32x4(std::array::from_fn(|i| self.0[i] - b.0[i]))
         }
         /// Lane-wise `a · b`.
         #[inline(always)]

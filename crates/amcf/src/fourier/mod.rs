@@ -708,7 +708,7 @@ pub struct Fft2 {
     work: Vec<C32>,
     scratch: Vec<C32>,
     /// Rows of a prime length that rustfft transforms with its generated prime butterfly:
-    /// the same operations, four rows per SIMD group (`None` when not applicable).
+    /// the same operations, eight rows per SIMD group (`None` when not applicable).
     prime_rows: Option<PrimeRows>,
     /// The column transforms in SIMD lanes, for the lengths [`OddColumns`] takes (else rustfft).
     odd_columns: Option<OddColumns>,
@@ -720,7 +720,7 @@ pub struct Fft2 {
 }
 
 /// The forward real FFT of rows whose complex FFT rustfft does with one of its generated prime
-/// butterflies (`ButterflyN`, N = 7 … 31), as realfft computes it, four rows at a time, one per
+/// butterflies (`ButterflyN`, N = 7 … 31), as realfft computes it, eight rows at a time, one per
 /// SIMD lane: every lane performs the same float operations in the same order, so each output
 /// is bit for bit realfft's. [`Fft2::new`] uses it only after checking exactly that on test rows.
 ///
@@ -730,23 +730,41 @@ struct PrimeRows {
     /// Butterfly length `N` (prime); rows are `2N` long.
     n: usize,
     /// Per output `j` and term `k` (both `1..=N/2`, row-major): the twiddle `cos` and the
-    /// signed twiddle `sin`, as rustfft folds index `j·k mod N`, in all lanes.
-    coef: Vec<[F32x4; 2]>,
-    /// realfft's post-processing twiddles `(re, im)`, in all lanes.
-    post: Vec<[F32x4; 2]>,
+    /// signed twiddle `sin`, as rustfft folds index `j·k mod N`.
+    coef: Vec<[f32; 2]>,
+    /// realfft's post-processing twiddles `(re, im)`.
+    post: Vec<[f32; 2]>,
     /// Per term `k`: sums and differences `x_k ± x_{N−k}` (re, im, re, im).
-    terms: Vec<[F32x4; 4]>,
-    /// The butterfly's input, real and imaginary parts of the four rows.
-    xr: Vec<F32x4>,
-    xi: Vec<F32x4>,
+    terms: Vec<[Lanes; 4]>,
+    /// The eight rows in lanes (`xs[i][l]` = value `i` of row `l`).
+    xs: Vec<Lanes>,
+    /// The butterfly's input, real and imaginary parts of the eight rows.
+    xr: Vec<Lanes>,
+    xi: Vec<Lanes>,
     /// The butterfly's output.
-    yr: Vec<F32x4>,
-    yi: Vec<F32x4>,
+    yr: Vec<Lanes>,
+    yi: Vec<Lanes>,
+}
+
+/// Lane-wise `a + b`, `a − b`, `a·c` of the row groups.
+#[inline(always)]
+fn ladd(a: Lanes, b: Lanes) -> Lanes {
+    std::array::from_fn(|l| a[l] + b[l])
+}
+
+#[inline(always)]
+fn lsub(a: Lanes, b: Lanes) -> Lanes {
+    std::array::from_fn(|l| a[l] - b[l])
+}
+
+#[inline(always)]
+fn lmul(a: Lanes, c: f32) -> Lanes {
+    std::array::from_fn(|l| a[l] * c)
 }
 
 impl PrimeRows {
-    /// Tables for butterfly length `n` (odd, at least 5) and rows of `w = 2n`; twiddles computed as rustfft's and realfft's `compute_twiddle` do (f64 angles,
-    /// rounded to f32).
+    /// Tables for butterfly length `n` (odd, at least 5) and rows of `w = 2n`; twiddles
+    /// computed as rustfft's and realfft's `compute_twiddle` do (f64 angles, rounded to f32).
     fn new(n: usize) -> Self {
         let w = 2 * n;
         let twiddle = |i: usize, len: usize| {
@@ -762,22 +780,23 @@ impl PrimeRows {
                 let m = (j * k) % n;
                 let (i, neg) = if m > half { (n - m, true) } else { (m, false) };
                 let sin = if neg { -tw[i].1 } else { tw[i].1 };
-                coef.push([F32x4::splat(tw[i].0), F32x4::splat(sin)]);
+                coef.push([tw[i].0, sin]);
             }
         }
         let count = if w % 4 == 0 { w / 4 } else { w / 4 + 1 };
         let post = (1..count)
             .map(|i| {
                 let (re, im) = twiddle(i, w);
-                [F32x4::splat(re * 0.5), F32x4::splat(im * 0.5)]
+                [re * 0.5, im * 0.5]
             })
             .collect();
-        let z = || vec![F32x4::zero(); n];
+        let z = || vec![[0.0; LANES]; n];
         PrimeRows {
             n,
             coef,
             post,
-            terms: vec![[F32x4::zero(); 4]; half + 1],
+            terms: vec![[[0.0; LANES]; 4]; half + 1],
+            xs: vec![[0.0; LANES]; w],
             xr: z(),
             xi: z(),
             yr: z(),
@@ -792,72 +811,105 @@ impl PrimeRows {
         let (xr, xi) = (&self.xr, &self.xi);
         for k in 1..=half {
             let (ar, ai, br, bi) = (xr[k], xi[k], xr[n - k], xi[n - k]);
-            self.terms[k] = [ar.add(br), ai.add(bi), ar.sub(br), ai.sub(bi)];
+            self.terms[k] = [ladd(ar, br), ladd(ai, bi), lsub(ar, br), lsub(ai, bi)];
         }
         let t = &self.terms;
         // The DC: x0 + x1p + x2p + ..., left to right.
         let (mut sr, mut si) = (xr[0], xi[0]);
         for tk in &t[1..=half] {
-            sr = sr.add(tk[0]);
-            si = si.add(tk[1]);
+            sr = ladd(sr, tk[0]);
+            si = ladd(si, tk[1]);
         }
         self.yr[0] = sr;
         self.yi[0] = si;
         for j in 1..=half {
             let c = &self.coef[(j - 1) * half..j * half];
             let [c1, s1] = c[0];
-            let mut re_a = xr[0].add(c1.mul(t[1][0]));
-            let mut im_a = xi[0].add(c1.mul(t[1][1]));
-            let mut re_b = s1.mul(t[1][3]);
-            let mut im_b = s1.mul(t[1][2]);
+            let mut re_a = ladd(xr[0], lmul(t[1][0], c1));
+            let mut im_a = ladd(xi[0], lmul(t[1][1], c1));
+            let mut re_b = lmul(t[1][3], s1);
+            let mut im_b = lmul(t[1][2], s1);
             for (k, &[ck, sk]) in c.iter().enumerate().skip(1) {
                 let tk = &t[k + 1];
-                re_a = re_a.add(ck.mul(tk[0]));
-                re_b = re_b.add(sk.mul(tk[3]));
-                im_a = im_a.add(ck.mul(tk[1]));
-                im_b = im_b.add(sk.mul(tk[2]));
+                re_a = ladd(re_a, lmul(tk[0], ck));
+                re_b = ladd(re_b, lmul(tk[3], sk));
+                im_a = ladd(im_a, lmul(tk[1], ck));
+                im_b = ladd(im_b, lmul(tk[2], sk));
             }
-            self.yr[j] = re_a.sub(re_b);
-            self.yi[j] = im_a.add(im_b);
-            self.yr[n - j] = re_a.add(re_b);
-            self.yi[n - j] = im_a.sub(im_b);
+            self.yr[j] = lsub(re_a, re_b);
+            self.yi[j] = ladd(im_a, im_b);
+            self.yr[n - j] = ladd(re_a, re_b);
+            self.yi[n - j] = lsub(im_a, im_b);
         }
     }
 
-    /// Transforms the rows `rows[0..4]` (each `w` long) into `out`, column-major with column
-    /// stride `h`, at rows `r0..r0 + 4` (the half spectrum, `w/2 + 1` columns).
+    /// Transforms the `h` rows of `x` (each `2N` long, row-major) into `out`, column-major with
+    /// column stride `h` (the half spectrum, `N + 1` columns).
+    fn forward(&mut self, x: &[f32], h: usize, out: &mut [C32]) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::use_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
+            return unsafe { self.forward_avx2(x, h, out) };
+        }
+        self.forward_body(x, h, out);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn forward_avx2(&mut self, x: &[f32], h: usize, out: &mut [C32]) {
+        self.forward_body(x, h, out);
+    }
+
     #[inline(always)]
-    fn forward4(&mut self, rows: [&[f32]; 4], out: &mut [C32], h: usize, r0: usize) {
+    fn forward_body(&mut self, x: &[f32], h: usize, out: &mut [C32]) {
+        let w = 2 * self.n;
+        assert!(x.len() >= h * w && out.len() >= (self.n + 1) * h);
+        for r0 in (0..h).step_by(LANES) {
+            self.forward8(x, w, out, h, r0);
+        }
+    }
+
+    /// Transforms rows `r0 .. min(r0 + 8, h)` of `x` (rows `w` long) into `out`, column-major
+    /// with column stride `h`; the lanes of rows past `h` hold zeros and are not stored.
+    #[inline(always)]
+    fn forward8(&mut self, x: &[f32], w: usize, out: &mut [C32], h: usize, r0: usize) {
         let n = self.n;
-        let lanes = |i: usize| F32x4::load(&[rows[0][i], rows[1][i], rows[2][i], rows[3][i]]);
-        let mut put = |c: usize, re: F32x4, im: F32x4| {
-            let (re, im) = (re.to_array(), im.to_array());
-            for l in 0..4 {
-                out[c * h + r0 + l] = C32::new(re[l], im[l]);
-            }
-        };
-        for k in 0..n {
-            self.xr[k] = lanes(2 * k);
-            self.xi[k] = lanes(2 * k + 1);
+        let rows = LANES.min(h - r0);
+        let row = |l: usize| (l < rows).then(|| &x[(r0 + l) * w..(r0 + l + 1) * w]);
+        rows_to_lanes([row(0), row(1), row(2), row(3)], &mut self.xs, 0);
+        rows_to_lanes([row(4), row(5), row(6), row(7)], &mut self.xs, 4);
+        for (k, z) in self.xs.chunks_exact(2).enumerate() {
+            self.xr[k] = z[0];
+            self.xi[k] = z[1];
         }
         self.butterfly();
+        let mut put = |c: usize, re: Lanes, im: Lanes| {
+            let dst = &mut out[c * h + r0..c * h + r0 + rows];
+            if let Ok(dst) = <&mut [C32; LANES]>::try_from(&mut *dst) {
+                // A whole group: a fixed-size interleave.
+                *dst = std::array::from_fn(|l| C32::new(re[l], im[l]));
+            } else {
+                for (l, v) in dst.iter_mut().enumerate() {
+                    *v = C32::new(re[l], im[l]);
+                }
+            }
+        };
         let (yr, yi) = (&self.yr, &self.yi);
         // realfft's post-processing: first and last from the DC, then the pairs (k, N − k).
-        put(0, yr[0].add(yi[0]), F32x4::zero());
-        put(n, yr[0].sub(yi[0]), F32x4::zero());
-        let half = F32x4::splat(0.5);
+        put(0, ladd(yr[0], yi[0]), [0.0; LANES]);
+        put(n, lsub(yr[0], yi[0]), [0.0; LANES]);
         for (k, &[twr, twi]) in (1..).zip(self.post.iter()) {
             let kr = n - k;
             if kr <= k {
                 break;
             }
-            let (sum_r, sum_i) = (yr[k].add(yr[kr]), yi[k].add(yi[kr]));
-            let (diff_r, diff_i) = (yr[k].sub(yr[kr]), yi[k].sub(yi[kr]));
-            let out_re = sum_i.mul(twr).add(diff_r.mul(twi));
-            let out_im = sum_i.mul(twi).sub(diff_r.mul(twr));
-            let (half_sum_re, half_diff_im) = (half.mul(sum_r), half.mul(diff_i));
-            put(k, half_sum_re.add(out_re), half_diff_im.add(out_im));
-            put(kr, half_sum_re.sub(out_re), out_im.sub(half_diff_im));
+            let (sum_r, sum_i) = (ladd(yr[k], yr[kr]), ladd(yi[k], yi[kr]));
+            let (diff_r, diff_i) = (lsub(yr[k], yr[kr]), lsub(yi[k], yi[kr]));
+            let out_re = ladd(lmul(sum_i, twr), lmul(diff_r, twi));
+            let out_im = lsub(lmul(sum_i, twi), lmul(diff_r, twr));
+            let (half_sum_re, half_diff_im) = (lmul(sum_r, 0.5), lmul(diff_i, 0.5));
+            put(k, ladd(half_sum_re, out_re), ladd(half_diff_im, out_im));
+            put(kr, lsub(half_sum_re, out_re), lsub(out_im, half_diff_im));
         }
         // N is odd: no centre element (it exists only for an even N).
     }
@@ -906,7 +958,7 @@ impl Fft2 {
         // 31.2 vs 31.6 M instructions per frame); all other rows in pairs when LaneFft takes w.
         let primes = [7, 11, 13, 17, 19, 23, 29, 31];
         let n = w / 2;
-        if w % 2 == 0 && primes.contains(&n) && h >= 4 && f.rows_agree(PrimeRows::new(n)) {
+        if w % 2 == 0 && primes.contains(&n) && f.rows_agree(PrimeRows::new(n)) {
             f.prime_rows = Some(PrimeRows::new(n));
             f.inverse_rows = PairedRows::new(w);
         } else {
@@ -926,9 +978,9 @@ impl Fft2 {
             seed ^= seed << 17;
             ((seed >> 40) as f32 / (1u64 << 24) as f32 - 0.5) * 512.0
         };
-        let mut ours = vec![C32::default(); 4 * wc];
+        let mut ours = vec![C32::default(); LANES * wc];
         for round in 0..8 {
-            let test: Vec<Vec<f32>> = (0..4)
+            let test: Vec<Vec<f32>> = (0..LANES)
                 .map(|l| {
                     (0..w)
                         .map(|i| match round {
@@ -939,7 +991,7 @@ impl Fft2 {
                         .collect()
                 })
                 .collect();
-            rows.forward4([&test[0], &test[1], &test[2], &test[3]], &mut ours, 4, 0);
+            rows.forward(&test.concat(), LANES, &mut ours);
             for (l, row) in test.iter().enumerate() {
                 self.row_real.copy_from_slice(row);
                 if self
@@ -950,7 +1002,7 @@ impl Fft2 {
                     return false;
                 }
                 for (c, v) in self.row_spec.iter().enumerate() {
-                    let o = ours[c * 4 + l];
+                    let o = ours[c * LANES + l];
                     if o.re.to_bits() != v.re.to_bits() || o.im.to_bits() != v.im.to_bits() {
                         return false;
                     }
@@ -980,12 +1032,8 @@ impl Fft2 {
             rows.forward(x, h, out);
             first = h;
         } else if let Some(pr) = self.prime_rows.as_mut() {
-            let whole = h - h % 4;
-            for r in (0..whole).step_by(4) {
-                let row = |i: usize| &x[(r + i) * w..(r + i + 1) * w];
-                pr.forward4([row(0), row(1), row(2), row(3)], out, h, r);
-            }
-            first = whole;
+            pr.forward(x, h, out);
+            first = h;
         }
         for r in first..h {
             self.row_real.copy_from_slice(&x[r * w..(r + 1) * w]);
@@ -1169,8 +1217,18 @@ mod tests {
 
     #[test]
     fn prime_rows_equal_realfft_bit_for_bit() {
-        // Even rows 2N with N prime (odd rows go through `PairedRows`).
-        for (h, w) in [(36, 38), (8, 26), (4, 62), (44, 34)] {
+        // Even rows 2N with N prime (odd rows go through `PairedRows`), in whole groups of
+        // eight rows (8, 16), with a partial last group (36, 44, 13) or a partial group only.
+        for (h, w) in [
+            (36, 38),
+            (8, 26),
+            (16, 26),
+            (4, 62),
+            (44, 34),
+            (13, 26),
+            (3, 58),
+            (1, 46),
+        ] {
             let x = plane(h, w);
             let mut f = Fft2::new([h, w]);
             let used = f.prime_rows.is_some();
