@@ -267,17 +267,24 @@ impl OddColumns {
             // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
             return unsafe { self.transform_avx2(data, columns, inverse) };
         }
-        self.transform_body(data, columns, inverse);
+        self.transform_body::<false>(data, columns, inverse);
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn transform_avx2(&mut self, data: &mut [C32], columns: usize, inverse: bool) {
-        self.transform_body(data, columns, inverse);
+        self.transform_body::<true>(data, columns, inverse);
     }
 
+    /// The transform; `AVX2`: compiled inside [`OddColumns::transform_avx2`] (the columns move
+    /// into and out of the lanes through 8×8 transposes).
     #[inline(always)]
-    fn transform_body(&mut self, data: &mut [C32], columns: usize, inverse: bool) {
+    fn transform_body<const AVX2: bool>(
+        &mut self,
+        data: &mut [C32],
+        columns: usize,
+        inverse: bool,
+    ) {
         const L: usize = LANES;
         let (h, m) = (self.h, self.m);
         let half = (m - 1) / 2;
@@ -313,14 +320,21 @@ impl OddColumns {
         for c0 in (0..columns).step_by(L) {
             let n = L.min(columns - c0);
             let block = &mut data[c0 * h..(c0 + n) * h];
+            // Rows below `quads` move four at a time through 8×8 transposes (AVX2).
+            let quads = if AVX2 { h - h % 4 } else { 0 };
+            #[cfg(target_arch = "x86_64")]
+            if AVX2 {
+                // SAFETY: `AVX2` is true only inside `transform_avx2` (the CPU supports AVX2).
+                unsafe { columns_to_lanes(block, h, n, quads, [re, im]) };
+            }
             for (l, col) in block.chunks_exact(h).enumerate() {
-                for ((r, i), v) in re.iter_mut().zip(im.iter_mut()).zip(col) {
+                for ((r, i), v) in re.iter_mut().zip(im.iter_mut()).zip(col).skip(quads) {
                     r[l] = v.re;
                     i[l] = v.im;
                 }
             }
             for l in n..L {
-                for (r, i) in re.iter_mut().zip(im.iter_mut()) {
+                for (r, i) in re.iter_mut().zip(im.iter_mut()).skip(quads) {
                     r[l] = 0.0;
                     i[l] = 0.0;
                 }
@@ -351,10 +365,92 @@ impl OddColumns {
                 }
             }
             let (out_re, out_im): (&[Lanes], &[Lanes]) = if h == m { (yre, yim) } else { (re, im) };
+            #[cfg(target_arch = "x86_64")]
+            if AVX2 {
+                // SAFETY: as above.
+                unsafe { lanes_to_columns([out_re, out_im], quads, block, h, n) };
+            }
             for (l, col) in block.chunks_exact_mut(h).enumerate() {
-                for ((v, r), i) in col.iter_mut().zip(out_re).zip(out_im) {
+                let values = col.iter_mut().zip(out_re).zip(out_im).skip(quads);
+                for ((v, r), i) in values {
                     *v = C32::new(r[l], i[l]);
                 }
+            }
+        }
+    }
+}
+
+/// Rows `0..quads` (a multiple of 4) of the `n ≤ 8` complex columns of `block` (each `h` long)
+/// into lanes: `re[r][l]`, `im[r][l]` = column `l`'s value `r` (0 in lanes `l ≥ n`). Four
+/// rows of eight columns are one 8×8 transpose of float32.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn columns_to_lanes(
+    block: &[C32],
+    h: usize,
+    n: usize,
+    quads: usize,
+    [re, im]: [&mut [Lanes]; 2],
+) {
+    use std::arch::x86_64::*;
+    assert!(n <= LANES && block.len() >= n * h && quads <= h && quads % 4 == 0);
+    assert!(re.len() >= quads && im.len() >= quads);
+    let p = block.as_ptr().cast::<f32>();
+    for r in (0..quads).step_by(4) {
+        // SAFETY: column l < n holds values l·h .. l·h + h, and r + 4 ≤ quads ≤ h: the load
+        // reads its values r .. r + 4 (eight floats); stores go to rows r .. r + 4 < re.len().
+        unsafe {
+            let v: [__m256; 8] = std::array::from_fn(|l| {
+                if l < n {
+                    _mm256_loadu_ps(p.add(2 * (l * h + r)))
+                } else {
+                    _mm256_setzero_ps()
+                }
+            });
+            let t = crate::simd::transpose8_ps(v);
+            for q in 0..4 {
+                _mm256_storeu_ps(re[r + q].as_mut_ptr(), t[2 * q]);
+                _mm256_storeu_ps(im[r + q].as_mut_ptr(), t[2 * q + 1]);
+            }
+        }
+    }
+}
+
+/// The inverse of [`columns_to_lanes`]: rows `0..quads` of lanes `l < n` into the columns.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn lanes_to_columns(
+    [re, im]: [&[Lanes]; 2],
+    quads: usize,
+    block: &mut [C32],
+    h: usize,
+    n: usize,
+) {
+    use std::arch::x86_64::*;
+    assert!(n <= LANES && block.len() >= n * h && quads <= h && quads % 4 == 0);
+    assert!(re.len() >= quads && im.len() >= quads);
+    let p = block.as_mut_ptr().cast::<f32>();
+    for r in (0..quads).step_by(4) {
+        // SAFETY: as in `columns_to_lanes`, for the loads of rows r .. r + 4 and the stores of
+        // values r .. r + 4 of columns l < n.
+        unsafe {
+            let v: [__m256; 8] = std::array::from_fn(|j| {
+                let row = if j % 2 == 0 {
+                    &re[r + j / 2]
+                } else {
+                    &im[r + j / 2]
+                };
+                _mm256_loadu_ps(row.as_ptr())
+            });
+            let t = crate::simd::transpose8_ps(v);
+            for (l, t) in t.iter().enumerate().take(n) {
+                _mm256_storeu_ps(p.add(2 * (l * h + r)), *t);
             }
         }
     }
@@ -1176,6 +1272,34 @@ mod tests {
         (0..h * w)
             .map(|i| ((i * 37 % 101) as f32 - 50.0) / 10.0)
             .collect()
+    }
+
+    #[test]
+    fn odd_columns_move_through_transposes_unchanged() {
+        // The AVX2 copy moves four rows of eight columns per 8×8 transpose, the rest value by
+        // value; the baseline copy moves every value alone: the same numbers, bit for bit, for
+        // row counts of every remainder mod 4 and whole and partial column groups.
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::use_avx2() {
+            for h in [3, 5, 6, 14, 34, 37, 46, 47] {
+                for columns in [1, 5, 8, 13, 16] {
+                    let data: Vec<C32> = (0..h * columns)
+                        .map(|i| C32::new((i * 37 % 101) as f32 - 50.5, (i * 11 % 29) as f32))
+                        .collect();
+                    for inverse in [false, true] {
+                        let mut cols = OddColumns::new(h).expect("an odd prime or twice one");
+                        let (mut a, mut b) = (data.clone(), data.clone());
+                        // SAFETY: the CPU supports AVX2 (checked above).
+                        unsafe { cols.transform_avx2(&mut a, columns, inverse) };
+                        cols.transform_body::<false>(&mut b, columns, inverse);
+                        let bits = |v: &[C32]| -> Vec<(u32, u32)> {
+                            v.iter().map(|c| (c.re.to_bits(), c.im.to_bits())).collect()
+                        };
+                        assert_eq!(bits(&a), bits(&b), "h {h}, {columns} columns");
+                    }
+                }
+            }
+        }
     }
 
     #[test]

@@ -1334,7 +1334,7 @@ pub(super) unsafe fn transpose_block(acc: &[f32], rows: &mut [f32], chunks: usiz
         unsafe {
             let v: [__m256; 8] =
                 std::array::from_fn(|i| _mm256_loadu_ps(acc.as_ptr().add(64 * k + 8 * i)));
-            for (j, t) in transpose8_ps(v).iter().enumerate() {
+            for (j, t) in crate::simd::transpose8_ps(v).iter().enumerate() {
                 _mm256_storeu_ps(rows.as_mut_ptr().add(8 * (j * chunks + k)), *t);
             }
         }
@@ -1430,48 +1430,6 @@ unsafe fn store_u8_rounded_8(v: std::arch::x86_64::__m256, out: *mut u8) {
     let w = _mm_packs_epi32(_mm256_castsi256_si128(i), _mm256_extracti128_si256::<1>(i));
     // SAFETY: eight bytes at `out` (the caller's contract).
     unsafe { _mm_storel_epi64(out.cast(), _mm_packus_epi16(w, w)) };
-}
-
-/// The transpose of an 8×8 block of float32 (`m[i]` lane `j` → result `j` lane `i`).
-///
-/// # Safety
-/// The CPU must support AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-#[inline]
-pub(super) unsafe fn transpose8_ps(
-    m: [std::arch::x86_64::__m256; 8],
-) -> [std::arch::x86_64::__m256; 8] {
-    use std::arch::x86_64::*;
-    let t: [__m256; 8] = std::array::from_fn(|i| {
-        let (a, b) = (m[2 * (i / 2)], m[2 * (i / 2) + 1]);
-        if i % 2 == 0 {
-            _mm256_unpacklo_ps(a, b)
-        } else {
-            _mm256_unpackhi_ps(a, b)
-        }
-    });
-    // t[0]: m0,m1 interleaved (lanes 0,1 | 4,5), t[1]: (2,3 | 6,7); t[2], t[3] for m2, m3, ...
-    let u = [
-        _mm256_shuffle_ps::<0x44>(t[0], t[2]),
-        _mm256_shuffle_ps::<0xEE>(t[0], t[2]),
-        _mm256_shuffle_ps::<0x44>(t[1], t[3]),
-        _mm256_shuffle_ps::<0xEE>(t[1], t[3]),
-        _mm256_shuffle_ps::<0x44>(t[4], t[6]),
-        _mm256_shuffle_ps::<0xEE>(t[4], t[6]),
-        _mm256_shuffle_ps::<0x44>(t[5], t[7]),
-        _mm256_shuffle_ps::<0xEE>(t[5], t[7]),
-    ];
-    [
-        _mm256_permute2f128_ps::<0x20>(u[0], u[4]),
-        _mm256_permute2f128_ps::<0x20>(u[1], u[5]),
-        _mm256_permute2f128_ps::<0x20>(u[2], u[6]),
-        _mm256_permute2f128_ps::<0x20>(u[3], u[7]),
-        _mm256_permute2f128_ps::<0x31>(u[0], u[4]),
-        _mm256_permute2f128_ps::<0x31>(u[1], u[5]),
-        _mm256_permute2f128_ps::<0x31>(u[2], u[6]),
-        _mm256_permute2f128_ps::<0x31>(u[3], u[7]),
-    ]
 }
 
 /// [`round_u8`] of the first `out.len()` (at most 8) lanes of `v`.
