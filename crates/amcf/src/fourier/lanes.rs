@@ -295,8 +295,13 @@ fn pass_odd_reg<const R: usize>(st: &Stage, [xr, xi]: [&[Lanes]; 2], [yr, yi]: [
             out_i[q] = sum[1];
             for k in 1..=half {
                 let (mut p, mut qq) = (x0, [[0.0f32; LANES]; 2]);
+                // Rows of the tables with their length a constant (no check per term).
+                let (c, sn) = (
+                    &st.cos[(k - 1) * half..][..half],
+                    &st.sin[(k - 1) * half..][..half],
+                );
                 for j in 0..half {
-                    let (cj, sj) = (st.cos[(k - 1) * half + j], st.sin[(k - 1) * half + j]);
+                    let (cj, sj) = (c[j], sn[j]);
                     let (u, v) = (a[j + 1], a[R - 1 - j]);
                     p = [add(p[0], scale(u[0], cj)), add(p[1], scale(u[1], cj))];
                     qq = [add(qq[0], scale(v[0], sj)), add(qq[1], scale(v[1], sj))];
