@@ -41,6 +41,8 @@ impl ColourScratch {
 pub struct ColourModel {
     fg: Vec<f32>,
     bg: Vec<f32>,
+    /// `fg/(fg + bg)` per bin, kept up to date with the histograms.
+    bin_likelihood: Vec<f32>,
     /// fg and bg masks at `bg_area` resolution, then at patch resolution (u8 0/1).
     fg_mask_full: ImageBuf<u8>,
     bg_mask_full: ImageBuf<u8>,
@@ -72,6 +74,7 @@ impl ColourModel {
         ColourModel {
             fg: vec![0.0; HIST_LEN],
             bg: vec![0.0; HIST_LEN],
+            bin_likelihood: vec![0.0; HIST_LEN],
             fg_mask_full: ImageBuf::default(),
             bg_mask_full: ImageBuf::default(),
             fg_mask: ImageBuf::default(),
@@ -94,6 +97,7 @@ impl ColourModel {
         let mut m = Self::new();
         m.fg.copy_from_slice(fg);
         m.bg.copy_from_slice(bg);
+        m.update_bin_likelihood();
         Some(m)
     }
 
@@ -212,6 +216,34 @@ impl ColourModel {
         for &bin in touched {
             self.visited[bin as usize] = false;
         }
+        self.update_bin_likelihood();
+    }
+
+    /// `P = fg/(fg + bg)` of every bin (0 where `fg + bg` is not positive), in f32 as the
+    /// reference computes it per pixel (§13 step 1): a patch has about as many pixels as there
+    /// are bins, so one vectorised pass over the bins replaces a division per pixel.
+    fn update_bin_likelihood(&mut self) {
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::use_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
+            return unsafe { self.update_bin_likelihood_avx2() };
+        }
+        self.update_bin_likelihood_body();
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn update_bin_likelihood_avx2(&mut self) {
+        self.update_bin_likelihood_body();
+    }
+
+    #[inline(always)]
+    fn update_bin_likelihood_body(&mut self) {
+        let (fg, bg) = (bins_of(&self.fg), bins_of(&self.bg));
+        for ((p, &f), &b) in as_bins(&mut self.bin_likelihood).iter_mut().zip(fg).zip(bg) {
+            let s = f + b;
+            *p = if s > 0.0 { f / s } else { 0.0 };
+        }
     }
 
     /// Per-pixel likelihood P = fg/(fg+bg) on `patch` (row-major h*w, 0/0 -> 0) into `out`.
@@ -219,17 +251,8 @@ impl ColourModel {
     /// Computed in f32, as the reference's single-precision histograms do (§13 step 1).
     pub fn likelihood(&self, patch: &ImageBuf<u8>, out: &mut Vec<f32>) {
         out.clear();
-        let (fg, bg) = (bins_of(&self.fg), bins_of(&self.bg));
-        let p = |[r, g, b]: [u8; 3]| {
-            let bin = hist_index(r, g, b);
-            let (f, b) = (fg[bin], bg[bin]);
-            let s = f + b;
-            if s > 0.0 {
-                f / s
-            } else {
-                0.0
-            }
-        };
+        let table = bins_of(&self.bin_likelihood);
+        let p = |[r, g, b]: [u8; 3]| table[hist_index(r, g, b)];
         // RGB patches (the tracker's) with the channel count as a constant.
         if patch.channels == 3 {
             let pixels = patch.data.chunks_exact(3).map(|p| [p[0], p[1], p[2]]);
