@@ -631,7 +631,7 @@ mod tests {
     }
 
     #[test]
-    fn learning_equals_the_per_bin_formula() {
+    fn learning_and_likelihood_equal_the_formulas() {
         // Patches of few colours (bins shared by many pixels), masks of 0, 1, 2 and 255 with
         // regions where both are 0, RGB and gray, assigned and then blended three times.
         let (h, w) = (29, 37);
@@ -695,6 +695,25 @@ mod tests {
                     bits(m.bg_hist()),
                     bits(&bg),
                     "bg, {channels} ch, round {round}"
+                );
+                // The likelihood from the per-bin table equals the per-pixel division.
+                let mut p = Vec::new();
+                m.likelihood(&patch, &mut p);
+                let want: Vec<f32> = pixels
+                    .iter()
+                    .map(|&[r, g, b]| {
+                        let (f, b) = (fg[hist_index(r, g, b)], bg[hist_index(r, g, b)]);
+                        if f + b > 0.0 {
+                            f / (f + b)
+                        } else {
+                            0.0
+                        }
+                    })
+                    .collect();
+                assert_eq!(
+                    bits(&p),
+                    bits(&want),
+                    "likelihood, {channels} ch, round {round}"
                 );
             }
             // The scratch is left clean: all counts 0 and no bin marked.
