@@ -613,26 +613,28 @@ unsafe fn scatter_strip_column<const TL: bool, const BL: bool, const TR: bool, c
     // Each used index is `bin·nb + top` (or bottom) with the bin clamped to 17 and the offset
     // at most `max_off`, plus a used cell column at most `reach`: below 18·nb when this holds.
     assert!(l < 8 && hist.len() == N_BINS * nb && max_off + reach < nb);
+    assert!(y0 <= y1 && 32 * y1 <= wts.len() && 16 * y1 <= idx.len());
     let h = hist.as_mut_ptr();
-    for (w, i) in wts[32 * y0..32 * y1]
-        .chunks_exact(32)
-        .zip(idx[16 * y0..16 * y1].chunks_exact(16))
-    {
-        let (top, bottom) = (i[l] as usize, i[8 + l] as usize);
-        // SAFETY: below 17·nb + max_off + reach < 18·nb = hist.len() (this function's contract
-        // and the assertion above).
+    // Lane l of row y: weights at 32y + 8k + l (corner k), indices at 16y + l and 16y + 8 + l.
+    let (wp, ip) = (wts.as_ptr().wrapping_add(l), idx.as_ptr().wrapping_add(l));
+    for y in y0..y1 {
+        // SAFETY: y < y1, so 32y + 31 < wts.len() and 16y + 15 < idx.len() (asserted above);
+        // each index is below 17·nb + max_off and each cell column at most `reach`, so every
+        // address is below 18·nb = hist.len() (this function's contract and the assertion).
         unsafe {
+            let (w, i) = (wp.add(32 * y), ip.add(16 * y));
+            let (top, bottom) = (*i as usize, *i.add(8) as usize);
             if TL {
-                *h.add(top + left) += w[l];
+                *h.add(top + left) += *w;
             }
             if BL {
-                *h.add(bottom + left) += w[8 + l];
+                *h.add(bottom + left) += *w.add(8);
             }
             if TR {
-                *h.add(top + right) += w[16 + l];
+                *h.add(top + right) += *w.add(16);
             }
             if BR {
-                *h.add(bottom + right) += w[24 + l];
+                *h.add(bottom + right) += *w.add(24);
             }
         }
     }
