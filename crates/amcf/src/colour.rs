@@ -165,6 +165,20 @@ impl ColourModel {
         bg_mask: &ImageBuf<u8>,
         rate: Option<f32>,
     ) {
+        self.learn_in_runs(patch, fg_mask, bg_mask, rate, PACKED_PIXELS);
+    }
+
+    /// [`ColourModel::learn_from_masks`] with the packed counts flushed every `run` pixels
+    /// (`1 ≤ run ≤ PACKED_PIXELS`; a test takes short runs).
+    fn learn_in_runs(
+        &mut self,
+        patch: &ImageBuf<u8>,
+        fg_mask: &ImageBuf<u8>,
+        bg_mask: &ImageBuf<u8>,
+        rate: Option<f32>,
+        run: usize,
+    ) {
+        assert!((1..=PACKED_PIXELS).contains(&run));
         assert_eq!(fg_mask.size_hw(), patch.size_hw(), "fg mask size");
         assert_eq!(bg_mask.size_hw(), patch.size_hw(), "bg mask size");
         // The counts are all zero here: `blend` clears each one as it reads it.
@@ -176,14 +190,13 @@ impl ColourModel {
             visited: as_bins(&mut self.visited),
             touched: &mut self.touched,
         };
-        // Pixels in runs of at most PACKED_PIXELS between flushes of the packed counts.
-        const P: usize = PACKED_PIXELS;
+        // Pixels in runs of at most `run` between flushes of the packed counts.
         let px = patch.width * patch.height;
         let (fgm, bgm) = (&fg_mask.data[..px.min(fg_mask.data.len())], &bg_mask.data);
-        let masks = fgm.chunks(P).zip(bgm.chunks(P));
+        let masks = fgm.chunks(run).zip(bgm.chunks(run));
         if patch.channels == 3 {
             // RGB patches (the tracker's): slices of equal length, no per-pixel counter.
-            for (rgb, (f, b)) in patch.data.chunks(3 * P).zip(masks) {
+            for (rgb, (f, b)) in patch.data.chunks(3 * run).zip(masks) {
                 let pixels = rgb.chunks_exact(3).map(|p| [p[0], p[1], p[2]]);
                 counts.add(pixels, f.iter().zip(b));
                 counts.flush();
@@ -654,7 +667,7 @@ mod tests {
                 .collect()
         };
         for channels in [3, 1] {
-            let mut m = ColourModel::new();
+            let (mut m, mut short) = (ColourModel::new(), ColourModel::new());
             let (mut fg, mut bg) = (vec![0.0f32; HIST_LEN], vec![0.0f32; HIST_LEN]);
             for (round, rate) in [None, Some(0.3), Some(0.04), Some(1.0)]
                 .into_iter()
@@ -682,6 +695,9 @@ mod tests {
                     data: mask(&mut next),
                 };
                 m.learn_from_masks(&patch, &fm, &bm, rate);
+                // The same with the packed counts flushed every 7 pixels (in the tracker only
+                // patches over 16.8 M pixels take more than one run).
+                short.learn_in_runs(&patch, &fm, &bm, rate, 7);
                 let pixels: Vec<[u8; 3]> = rgb_pixels(&patch).collect();
                 learn_naive(&mut fg, &pixels, &fm.data, rate);
                 learn_naive(&mut bg, &pixels, &bm.data, rate);
@@ -696,6 +712,8 @@ mod tests {
                     bits(&bg),
                     "bg, {channels} ch, round {round}"
                 );
+                assert_eq!(bits(short.fg_hist()), bits(&fg), "fg in short runs");
+                assert_eq!(bits(short.bg_hist()), bits(&bg), "bg in short runs");
                 // The likelihood from the per-bin table equals the per-pixel division.
                 let mut p = Vec::new();
                 m.likelihood(&patch, &mut p);
@@ -717,13 +735,11 @@ mod tests {
                 );
             }
             // The scratch is left clean: all counts 0 and no bin marked.
-            assert!(m
-                .packed
-                .iter()
-                .chain(&m.fg_count)
-                .chain(&m.bg_count)
-                .all(|&c| c == 0));
-            assert!(m.visited.iter().all(|&v| !v));
+            for m in [&m, &short] {
+                let counts = m.packed.iter().chain(&m.fg_count).chain(&m.bg_count);
+                assert!(counts.into_iter().all(|&c| c == 0));
+                assert!(m.visited.iter().all(|&v| !v));
+            }
         }
     }
 
