@@ -674,7 +674,7 @@ mod tests {
                 .enumerate()
             {
                 let data: Vec<u8> = (0..h * w * channels)
-                    .map(|_| [0u8, 9, 77, 130, 254][(next() % 5) as usize] + round as u8)
+                    .map(|_| [0u8, 9, 77, 130, 250][(next() % 5) as usize] + round as u8)
                     .collect();
                 let patch = ImageBuf {
                     height: h,
