@@ -232,7 +232,7 @@ impl CorrelationFilter {
             .zip(x.chunks_exact(bins))
             .zip(peaks)
         {
-            channel_spectrum_body(num, xd, &self.den, lambda1, &mut spec[..bins]);
+            channel_spectrum(num, xd, &self.den, lambda1, &mut spec[..bins]);
             fft.inverse(spec, plane);
             *peak = max_of(plane);
         }
@@ -256,7 +256,7 @@ fn max_of(values: &[f32]) -> f32 {
 
 /// `spec = conj(num)⊙x / (den + λ1)`: one channel's `conj(ĥ_d)⊙x̂_d` ([`CorrelationFilter::channel_peaks`]).
 #[inline(always)]
-fn channel_spectrum_body(num: &[C32], x: &[C32], den: &[f32], lambda1: f32, spec: &mut [C32]) {
+fn channel_spectrum(num: &[C32], x: &[C32], den: &[f32], lambda1: f32, spec: &mut [C32]) {
     for (((s, n), x), d) in spec.iter_mut().zip(num).zip(x).zip(den) {
         *s = n.conj() * x / (d + lambda1);
     }

@@ -13,18 +13,19 @@ pub(crate) type Lanes = [f32; LANES];
 /// cost grows with the square of the factor).
 pub(crate) const MAX_FACTOR: usize = 61;
 
+/// Lane-wise `a + b` (and below `a − b`, `a·c`), shared with the row transforms of `super`.
 #[inline(always)]
-fn add(a: Lanes, b: Lanes) -> Lanes {
+pub(super) fn add(a: Lanes, b: Lanes) -> Lanes {
     std::array::from_fn(|l| a[l] + b[l])
 }
 
 #[inline(always)]
-fn sub(a: Lanes, b: Lanes) -> Lanes {
+pub(super) fn sub(a: Lanes, b: Lanes) -> Lanes {
     std::array::from_fn(|l| a[l] - b[l])
 }
 
 #[inline(always)]
-fn scale(a: Lanes, c: f32) -> Lanes {
+pub(super) fn scale(a: Lanes, c: f32) -> Lanes {
     std::array::from_fn(|l| a[l] * c)
 }
 

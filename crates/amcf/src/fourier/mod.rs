@@ -13,7 +13,7 @@ use rustfft::{Fft, FftPlanner};
 
 mod lanes;
 
-use lanes::{LaneFft, Lanes, LANES};
+use lanes::{add, scale, sub, LaneFft, Lanes, LANES};
 
 use crate::simd::F32x4;
 
@@ -842,22 +842,6 @@ struct PrimeRows {
     yi: Vec<Lanes>,
 }
 
-/// Lane-wise `a + b`, `a − b`, `a·c` of the row groups.
-#[inline(always)]
-fn ladd(a: Lanes, b: Lanes) -> Lanes {
-    std::array::from_fn(|l| a[l] + b[l])
-}
-
-#[inline(always)]
-fn lsub(a: Lanes, b: Lanes) -> Lanes {
-    std::array::from_fn(|l| a[l] - b[l])
-}
-
-#[inline(always)]
-fn lmul(a: Lanes, c: f32) -> Lanes {
-    std::array::from_fn(|l| a[l] * c)
-}
-
 impl PrimeRows {
     /// Tables for butterfly length `n` (odd, at least 5) and rows of `w = 2n`; twiddles
     /// computed as rustfft's and realfft's `compute_twiddle` do (f64 angles, rounded to f32).
@@ -907,35 +891,35 @@ impl PrimeRows {
         let (xr, xi) = (&self.xr, &self.xi);
         for k in 1..=half {
             let (ar, ai, br, bi) = (xr[k], xi[k], xr[n - k], xi[n - k]);
-            self.terms[k] = [ladd(ar, br), ladd(ai, bi), lsub(ar, br), lsub(ai, bi)];
+            self.terms[k] = [add(ar, br), add(ai, bi), sub(ar, br), sub(ai, bi)];
         }
         let t = &self.terms;
         // The DC: x0 + x1p + x2p + ..., left to right.
         let (mut sr, mut si) = (xr[0], xi[0]);
         for tk in &t[1..=half] {
-            sr = ladd(sr, tk[0]);
-            si = ladd(si, tk[1]);
+            sr = add(sr, tk[0]);
+            si = add(si, tk[1]);
         }
         self.yr[0] = sr;
         self.yi[0] = si;
         for j in 1..=half {
             let c = &self.coef[(j - 1) * half..j * half];
             let [c1, s1] = c[0];
-            let mut re_a = ladd(xr[0], lmul(t[1][0], c1));
-            let mut im_a = ladd(xi[0], lmul(t[1][1], c1));
-            let mut re_b = lmul(t[1][3], s1);
-            let mut im_b = lmul(t[1][2], s1);
+            let mut re_a = add(xr[0], scale(t[1][0], c1));
+            let mut im_a = add(xi[0], scale(t[1][1], c1));
+            let mut re_b = scale(t[1][3], s1);
+            let mut im_b = scale(t[1][2], s1);
             for (k, &[ck, sk]) in c.iter().enumerate().skip(1) {
                 let tk = &t[k + 1];
-                re_a = ladd(re_a, lmul(tk[0], ck));
-                re_b = ladd(re_b, lmul(tk[3], sk));
-                im_a = ladd(im_a, lmul(tk[1], ck));
-                im_b = ladd(im_b, lmul(tk[2], sk));
+                re_a = add(re_a, scale(tk[0], ck));
+                re_b = add(re_b, scale(tk[3], sk));
+                im_a = add(im_a, scale(tk[1], ck));
+                im_b = add(im_b, scale(tk[2], sk));
             }
-            self.yr[j] = lsub(re_a, re_b);
-            self.yi[j] = ladd(im_a, im_b);
-            self.yr[n - j] = ladd(re_a, re_b);
-            self.yi[n - j] = lsub(im_a, im_b);
+            self.yr[j] = sub(re_a, re_b);
+            self.yi[j] = add(im_a, im_b);
+            self.yr[n - j] = add(re_a, re_b);
+            self.yi[n - j] = sub(im_a, im_b);
         }
     }
 
@@ -992,20 +976,20 @@ impl PrimeRows {
         };
         let (yr, yi) = (&self.yr, &self.yi);
         // realfft's post-processing: first and last from the DC, then the pairs (k, N − k).
-        put(0, ladd(yr[0], yi[0]), [0.0; LANES]);
-        put(n, lsub(yr[0], yi[0]), [0.0; LANES]);
+        put(0, add(yr[0], yi[0]), [0.0; LANES]);
+        put(n, sub(yr[0], yi[0]), [0.0; LANES]);
         for (k, &[twr, twi]) in (1..).zip(self.post.iter()) {
             let kr = n - k;
             if kr <= k {
                 break;
             }
-            let (sum_r, sum_i) = (ladd(yr[k], yr[kr]), ladd(yi[k], yi[kr]));
-            let (diff_r, diff_i) = (lsub(yr[k], yr[kr]), lsub(yi[k], yi[kr]));
-            let out_re = ladd(lmul(sum_i, twr), lmul(diff_r, twi));
-            let out_im = lsub(lmul(sum_i, twi), lmul(diff_r, twr));
-            let (half_sum_re, half_diff_im) = (lmul(sum_r, 0.5), lmul(diff_i, 0.5));
-            put(k, ladd(half_sum_re, out_re), ladd(half_diff_im, out_im));
-            put(kr, lsub(half_sum_re, out_re), lsub(out_im, half_diff_im));
+            let (sum_r, sum_i) = (add(yr[k], yr[kr]), add(yi[k], yi[kr]));
+            let (diff_r, diff_i) = (sub(yr[k], yr[kr]), sub(yi[k], yi[kr]));
+            let out_re = add(scale(sum_i, twr), scale(diff_r, twi));
+            let out_im = sub(scale(sum_i, twi), scale(diff_r, twr));
+            let (half_sum_re, half_diff_im) = (scale(sum_r, 0.5), scale(diff_i, 0.5));
+            put(k, add(half_sum_re, out_re), add(half_diff_im, out_im));
+            put(kr, sub(half_sum_re, out_re), sub(out_im, half_diff_im));
         }
         // N is odd: no centre element (it exists only for an even N).
     }
