@@ -107,6 +107,45 @@ mod features {
         b.bench_local(|| f.compute(&img, 4, 27, &mut out));
     }
 
+    /// Boat1's first search patch at 4·cf (fixtures/frame1, the reference's fHOG input): real
+    /// content, whose smooth areas put runs of equal bins down the columns (the synthetic
+    /// patches above are noise). The shared data must be present.
+    fn boat1_patch() -> ImageBuf<u8> {
+        let (data, shape) = amcf_testdata::fixture_u8("frame1/f1_im_patch_bg_4cf")
+            .expect("fixtures/frame1/f1_im_patch_bg_4cf (set AMCF_SHARED)");
+        ImageBuf {
+            height: shape[0],
+            width: shape[1],
+            channels: shape[2],
+            data,
+        }
+    }
+
+    #[divan::bench]
+    fn fhog_boat1_patch_124x176_cell4(b: Bencher) {
+        let img = boat1_patch();
+        let (mut f, mut out) = (Fhog::new(), Vec::new());
+        b.bench_local(|| f.compute(&img, 4, 27, &mut out));
+    }
+
+    #[divan::bench]
+    fn fhog_boat1_crop_15x32(b: Bencher) {
+        // A scale-sample-sized crop of the same patch (rows 72..104, columns 54..69).
+        let p = boat1_patch();
+        let (h, w) = (SCALE_MODEL[0], SCALE_MODEL[1]);
+        let data = (0..h)
+            .flat_map(|y| p.data[((72 + y) * p.width + 54) * 3..][..w * 3].to_vec())
+            .collect();
+        let img = ImageBuf {
+            height: h,
+            width: w,
+            channels: 3,
+            data,
+        };
+        let (mut f, mut out) = (Fhog::new(), Vec::new());
+        b.bench_local(|| f.compute(&img, 4, 31, &mut out));
+    }
+
     #[divan::bench]
     fn fhog_scale_sample_15x32(b: Bencher) {
         let img = patch(SCALE_MODEL[0], SCALE_MODEL[1]);

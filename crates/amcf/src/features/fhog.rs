@@ -583,15 +583,17 @@ struct ColSplit {
     has_right: bool,
 }
 
-/// Adds the rows `y0..y1` of column `l` of a strip to the histogram from the strip's weights
-/// and indices ([`strip_weights_avx2`]), in the order of [`histogram_column`]: of the four
-/// corners top-left, bottom-left, top-right, bottom-right, those flagged `TL`, `BL`, `TR`, `BR`
-/// (the cells the column's and the rows' splits reach).
+/// Adds the rows `y0..y1` of column `l` of a strip to the cell-major histogram `hist`
+/// (`[nb][18]`) from the strip's weights and indices ([`strip_weights_avx2`]), in the order of
+/// [`histogram_column`]: of the four corners top-left, bottom-left, top-right, bottom-right,
+/// those flagged `TL`, `BL`, `TR`, `BR` (the cells the column's and the rows' splits reach).
+/// Cell-major, a column's pixels touch about 4 KB of the histogram instead of 18 planes
+/// (98 KB on the tracker's 44×31 grid, more than the L1 cache holds).
 ///
 /// # Safety
-/// Every index of the rows `y0..y1` in `idx` that a flagged corner uses must be `bin·nb + off`
-/// with `bin < 18` and `off ≤ max_off` (as [`strip_weights_avx2`] writes them for rows whose
-/// used `top` and `bottom` are at most `max_off`).
+/// Every index of the rows `y0..y1` in `idx` that a flagged corner uses must be
+/// `bin + 18·off` with `bin < 18` and `off ≤ max_off` (as [`strip_weights_avx2`] writes them
+/// for rows whose used `top` and `bottom` are at most `max_off`).
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 unsafe fn scatter_strip_column<const TL: bool, const BL: bool, const TR: bool, const BR: bool>(
@@ -603,15 +605,16 @@ unsafe fn scatter_strip_column<const TL: bool, const BL: bool, const TR: bool, c
     [nb, max_off]: [usize; 2],
 ) {
     // The cell columns used: `left` for the left corners, `right` for the right ones.
-    let (left, right) = (col.left, col.right);
+    let (left, right) = (N_BINS * col.left, N_BINS * col.right);
     let reach = match (TL || BL, TR || BR) {
-        (true, true) => left.max(right),
-        (true, false) => left,
-        (false, true) => right,
+        (true, true) => col.left.max(col.right),
+        (true, false) => col.left,
+        (false, true) => col.right,
         (false, false) => 0,
     };
-    // Each used index is `bin·nb + top` (or bottom) with the bin clamped to 17 and the offset
-    // at most `max_off`, plus a used cell column at most `reach`: below 18·nb when this holds.
+    // Each used index is `bin + 18·top` (or bottom) with the bin clamped to 17 and the offset
+    // at most `max_off`, plus 18 times a used cell column at most `reach`: below 18·nb when
+    // this holds.
     assert!(l < 8 && hist.len() == N_BINS * nb && max_off + reach < nb);
     assert!(y0 <= y1 && 32 * y1 <= wts.len() && 16 * y1 <= idx.len());
     let h = hist.as_mut_ptr();
@@ -619,8 +622,9 @@ unsafe fn scatter_strip_column<const TL: bool, const BL: bool, const TR: bool, c
     let (wp, ip) = (wts.as_ptr().wrapping_add(l), idx.as_ptr().wrapping_add(l));
     for y in y0..y1 {
         // SAFETY: y < y1, so 32y + 31 < wts.len() and 16y + 15 < idx.len() (asserted above);
-        // each index is below 17·nb + max_off and each cell column at most `reach`, so every
-        // address is below 18·nb = hist.len() (this function's contract and the assertion).
+        // each index is at most 17 + 18·max_off and each cell column at most `reach`, so every
+        // address is below 18·(max_off + reach + 1) <= 18·nb = hist.len() (this function's
+        // contract and the assertion).
         unsafe {
             let (w, i) = (wp.add(32 * y), ip.add(16 * y));
             let (top, bottom) = (*i as usize, *i.add(8) as usize);
@@ -640,7 +644,42 @@ unsafe fn scatter_strip_column<const TL: bool, const BL: bool, const TR: bool, c
     }
 }
 
-/// The four weights `w·M` and the two row indices `bin·nb + top`, `bin·nb + bottom` of the
+/// The cell-major histogram `cells` (`[nb][18]`) into the planar `hist` (`[18][nb]`), eight
+/// cells at a time through 8×8 transposes (bins 0–7, 8–15 and 10–17, of which 16 and 17 are
+/// kept).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn cells_to_planes_avx2(cells: &[f32], hist: &mut [f32]) {
+    use std::arch::x86_64::*;
+    let nb = cells.len() / N_BINS;
+    assert!(cells.len() == N_BINS * nb && hist.len() == cells.len());
+    let whole = nb - nb % 8;
+    for c0 in (0..whole).step_by(8) {
+        for (b0, keep) in [(0, 0), (8, 0), (10, 6)] {
+            // SAFETY: cells c0 .. c0 + 8 < nb: each load reads bins b0 .. b0 + 8 <= 18 of one
+            // cell, each store cells c0 .. c0 + 8 of plane b0 + k < 18.
+            unsafe {
+                let m = std::array::from_fn(|i| {
+                    _mm256_loadu_ps(cells.as_ptr().add((c0 + i) * N_BINS + b0))
+                });
+                let t = crate::simd::transpose8_ps(m);
+                for (k, v) in t.iter().enumerate().skip(keep) {
+                    _mm256_storeu_ps(hist.as_mut_ptr().add((b0 + k) * nb + c0), *v);
+                }
+            }
+        }
+    }
+    for c in whole..nb {
+        for b in 0..N_BINS {
+            hist[b * nb + c] = cells[c * N_BINS + b];
+        }
+    }
+}
+
+/// The four weights `w·M` and the two cell-major row indices `bin + 18·top`, `bin + 18·bottom` of the
 /// pixels in columns `x0 .. x0 + 8` of every row (one column per AVX2 lane), with
 /// [`histogram_column`]'s float operations in its order (no FMA): `wts` gets, per row, the
 /// top-left, bottom-left, top-right and bottom-right weights of the eight columns, `idx` the
@@ -655,7 +694,7 @@ unsafe fn scatter_strip_column<const TL: bool, const BL: bool, const TR: bool, c
 #[allow(clippy::too_many_arguments)]
 unsafe fn strip_weights_avx2(
     (mag, bins): (&[f32], &[u8]),
-    [w, x0, nb]: [usize; 3],
+    [w, x0]: [usize; 2],
     rows: &[Split],
     cols: &[ColSplit],
     norm: f32,
@@ -675,17 +714,13 @@ unsafe fn strip_weights_avx2(
     // write values 32y .. 32y + 32 of `wts` and 16y .. 16y + 16 of `idx` (resized above).
     unsafe {
         let (xd_v, omxd_v) = (_mm256_loadu_ps(xd.as_ptr()), _mm256_loadu_ps(omxd.as_ptr()));
-        let (norm_v, nb_v, last_bin) = (
-            _mm256_set1_ps(norm),
-            _mm256_set1_epi32(nb as i32),
-            _mm256_set1_epi32(N_BINS as i32 - 1),
-        );
+        let (norm_v, last_bin) = (_mm256_set1_ps(norm), _mm256_set1_epi32(N_BINS as i32 - 1));
         for (y, r) in rows.iter().enumerate() {
             let p = y * w + x0;
             let m = _mm256_mul_ps(_mm256_loadu_ps(mag.as_ptr().add(p)), norm_v);
             let b = _mm256_cvtepu8_epi32(_mm_loadl_epi64(bins.as_ptr().add(p).cast()));
             // (Bins are below 18 by construction; the clamp keeps every index in the grid.)
-            let base = _mm256_mullo_epi32(_mm256_min_epi32(b, last_bin), nb_v);
+            let base = _mm256_min_epi32(b, last_bin);
             let yd = _mm256_set1_ps(r.d);
             let xyd = _mm256_mul_ps(xd_v, yd);
             let w4 = [
@@ -698,8 +733,8 @@ unsafe fn strip_weights_avx2(
                 _mm256_storeu_ps(wts.as_mut_ptr().add(32 * y + 8 * k), *v);
             }
             let i2 = [
-                _mm256_add_epi32(base, _mm256_set1_epi32(r.top as i32)),
-                _mm256_add_epi32(base, _mm256_set1_epi32(r.bottom as i32)),
+                _mm256_add_epi32(base, _mm256_set1_epi32((N_BINS * r.top) as i32)),
+                _mm256_add_epi32(base, _mm256_set1_epi32((N_BINS * r.bottom) as i32)),
             ];
             for (k, v) in i2.iter().enumerate() {
                 _mm256_storeu_si256(idx.as_mut_ptr().add(16 * y + 8 * k).cast(), *v);
@@ -727,6 +762,8 @@ pub struct Fhog {
     /// Weights and indices of one strip of eight columns ([`strip_weights_avx2`]).
     strip_wts: Vec<f32>,
     strip_idx: Vec<i32>,
+    /// The contrast-sensitive histogram cell-major, `[hb][wb][18]` (the strip scatter's).
+    cells: Vec<f32>,
     /// Contrast-sensitive histogram, planar `[18][hb][wb]`.
     hist: Vec<f32>,
     /// Contrast-insensitive histogram, planar `[9][hb][wb]`.
@@ -852,9 +889,9 @@ impl Fhog {
         let _ = strips;
         let nb = hb * wb;
         let (h0, w0) = (hb * cell, wb * cell);
-        self.hist.clear();
+        // Every path below writes all of it (the scalar ones clear it first).
         self.hist.resize(N_BINS * nb, 0.0);
-        let hist = &mut self.hist[..];
+        let hist = &mut self.hist[..N_BINS * nb];
         let (mag, bins) = (&self.mag[..], &self.bins[..]);
         let s = cell as f32;
         let s_inv = 1.0 / s;
@@ -862,6 +899,7 @@ impl Fhog {
 
         if cell == 1 {
             // The reference takes its orientation-only branch for bin 1: one pixel per cell.
+            hist.fill(0.0);
             for y in 0..h0 {
                 for x in 0..w0 {
                     let p = y * w + x;
@@ -973,7 +1011,11 @@ impl Fhog {
             if strips && !one_run_per_row {
                 // Eight columns at a time (fewer in the last strip): their weights in AVX2
                 // lanes first, then each column's pixels, run by run, in the scalar order,
-                // adding to the corners that the column's and the run's splits reach.
+                // adding to the corners that the column's and the run's splits reach, in a
+                // cell-major histogram, turned planar at the end.
+                self.cells.clear();
+                self.cells.resize(N_BINS * nb, 0.0);
+                let cm = &mut self.cells[..];
                 for x in (0..w0).step_by(8) {
                     let n = (w0 - x).min(8);
                     let lanes: [ColSplit; 8] =
@@ -982,7 +1024,7 @@ impl Fhog {
                     // SAFETY: the CPU supports AVX2 (checked by `use_avx2`); `mag` and `bins`
                     // hold eight values of padding past the last row (`gradient_bins`).
                     unsafe {
-                        strip_weights_avx2((mag, bins), [w, x, nb], rows, &lanes, norm, wts, idx)
+                        strip_weights_avx2((mag, bins), [w, x], rows, &lanes, norm, wts, idx)
                     };
                     let strip = (&wts[..], &idx[..]);
                     let bounds = [nb, max_off];
@@ -998,7 +1040,7 @@ impl Fhog {
                                             // clamped to 17.
                                             unsafe {
                                                 scatter_strip_column::<$tl, $bl, $tr, $br>(
-                                                    hist, strip, l, (y0, y1), col, bounds,
+                                                    cm, strip, l, (y0, y1), col, bounds,
                                                 )
                                             }
                                         })*
@@ -1020,14 +1062,20 @@ impl Fhog {
                         }
                     }
                 }
+                // SAFETY: the CPU supports AVX2 (checked by `use_avx2`).
+                unsafe { cells_to_planes_avx2(cm, hist) };
             } else {
+                hist.fill(0.0);
                 for x in 0..w0 {
                     scalar_column(hist, x);
                 }
             }
             #[cfg(not(target_arch = "x86_64"))]
-            for x in 0..w0 {
-                scalar_column(hist, x);
+            {
+                hist.fill(0.0);
+                for x in 0..w0 {
+                    scalar_column(hist, x);
+                }
             }
         }
 
@@ -1697,15 +1745,28 @@ mod tests {
                 channels: 3,
                 data,
             };
-            let (hb, wb) = (h / 4, w / 4);
-            let mut f = Fhog::new();
-            f.gradient_bins(&img);
-            f.histogram(w, 4, hb, wb, false);
-            let columns: Vec<u32> = f.hist.iter().map(|v| v.to_bits()).collect();
-            f.histogram(w, 4, hb, wb, true);
-            let strips: Vec<u32> = f.hist.iter().map(|v| v.to_bits()).collect();
-            assert_eq!(columns, strips, "{h}x{w}");
-            assert!(f.hist.iter().any(|&v| v > 0.0));
+            // The tracker's cell of 4 and others (cell 1 has its own loop).
+            for cell in [4, 2, 3, 5, 8] {
+                let (hb, wb) = (h / cell, w / cell);
+                if hb == 0 || wb == 0 {
+                    continue;
+                }
+                let mut f = Fhog::new();
+                f.gradient_bins(&img);
+                f.histogram(w, cell, hb, wb, false);
+                let columns: Vec<u32> = f.hist.iter().map(|v| v.to_bits()).collect();
+                f.histogram(w, cell, hb, wb, true);
+                let strips: Vec<u32> = f.hist.iter().map(|v| v.to_bits()).collect();
+                assert_eq!(columns, strips, "{h}x{w}, cell {cell}");
+                assert!(f.hist.iter().any(|&v| v > 0.0));
+                // The buffers are reused: the scalar code again, after the strips.
+                f.histogram(w, cell, hb, wb, false);
+                assert!(f
+                    .hist
+                    .iter()
+                    .map(|v| v.to_bits())
+                    .eq(columns.iter().copied()));
+            }
         }
     }
 
