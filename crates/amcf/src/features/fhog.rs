@@ -590,10 +590,15 @@ struct ColSplit {
 /// Cell-major, a column's pixels touch about 4 KB of the histogram instead of 18 planes
 /// (98 KB on the tracker's 44×31 grid, more than the L1 cache holds).
 ///
+/// A row's index is that of its first cell row that receives weight (`top`, or `bottom` for
+/// the rows reaching only their lower cell); `lower` is `18·wb` when the rows reach both (their
+/// lower cell is then `wb` cells further), else 0.
+///
 /// # Safety
-/// Every index of the rows `y0..y1` in `idx` that a flagged corner uses must be
-/// `bin + 18·off` with `bin < 18` and `off ≤ max_off` (as [`strip_weights_avx2`] writes them
-/// for rows whose used `top` and `bottom` are at most `max_off`).
+/// Every index of the rows `y0..y1` in `idx` that a flagged corner uses, plus `lower` for the
+/// bottom corners, must be `bin + 18·off` with `bin < 18` and `off ≤ max_off` (as
+/// [`strip_weights_avx2`] writes them for rows whose used `top` and `bottom` are at most
+/// `max_off`).
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 unsafe fn scatter_strip_column<const TL: bool, const BL: bool, const TR: bool, const BR: bool>(
@@ -602,7 +607,7 @@ unsafe fn scatter_strip_column<const TL: bool, const BL: bool, const TR: bool, c
     l: usize,
     (y0, y1): (usize, usize),
     col: ColSplit,
-    [nb, max_off]: [usize; 2],
+    [nb, max_off, lower]: [usize; 3],
 ) {
     // The cell columns used: `left` for the left corners, `right` for the right ones.
     let (left, right) = (N_BINS * col.left, N_BINS * col.right);
@@ -616,18 +621,18 @@ unsafe fn scatter_strip_column<const TL: bool, const BL: bool, const TR: bool, c
     // at most `max_off`, plus 18 times a used cell column at most `reach`: below 18·nb when
     // this holds.
     assert!(l < 8 && hist.len() == N_BINS * nb && max_off + reach < nb);
-    assert!(y0 <= y1 && 32 * y1 <= wts.len() && 16 * y1 <= idx.len());
+    assert!(y0 <= y1 && 32 * y1 <= wts.len() && 8 * y1 <= idx.len());
     let h = hist.as_mut_ptr();
-    // Lane l of row y: weights at 32y + 8k + l (corner k), indices at 16y + l and 16y + 8 + l.
+    // Lane l of row y: weights at 32y + 8k + l (corner k), its index at 8y + l.
     let (wp, ip) = (wts.as_ptr().wrapping_add(l), idx.as_ptr().wrapping_add(l));
     for y in y0..y1 {
-        // SAFETY: y < y1, so 32y + 31 < wts.len() and 16y + 15 < idx.len() (asserted above);
+        // SAFETY: y < y1, so 32y + 31 < wts.len() and 8y + 7 < idx.len() (asserted above);
         // each index is at most 17 + 18·max_off and each cell column at most `reach`, so every
         // address is below 18·(max_off + reach + 1) <= 18·nb = hist.len() (this function's
         // contract and the assertion).
         unsafe {
-            let (w, i) = (wp.add(32 * y), ip.add(16 * y));
-            let (top, bottom) = (*i as usize, *i.add(8) as usize);
+            let (w, i) = (wp.add(32 * y), ip.add(8 * y));
+            let (top, bottom) = (*i as usize, *i as usize + lower);
             if TL {
                 *h.add(top + left) += *w;
             }
@@ -679,11 +684,12 @@ unsafe fn cells_to_planes_avx2(cells: &[f32], hist: &mut [f32]) {
     }
 }
 
-/// The four weights `w·M` and the two cell-major row indices `bin + 18·top`, `bin + 18·bottom` of the
-/// pixels in columns `x0 .. x0 + 8` of every row (one column per AVX2 lane), with
-/// [`histogram_column`]'s float operations in its order (no FMA): `wts` gets, per row, the
-/// top-left, bottom-left, top-right and bottom-right weights of the eight columns, `idx` the
-/// top and bottom indices. The columns' cells are `cols` (eight of them); `rows` has every row.
+/// The four weights `w·M` and the cell-major index `bin + 18·first` (`first` = `top`, or
+/// `bottom` for a row reaching only its lower cell) of the pixels in columns `x0 .. x0 + 8` of
+/// every row (one column per AVX2 lane), with [`histogram_column`]'s float operations in its
+/// order (no FMA): `wts` gets, per row, the top-left, bottom-left, top-right and bottom-right
+/// weights of the eight columns, `idx` the indices. The columns' cells are `cols` (eight of
+/// them); `rows` has every row.
 /// Columns past the image's width (a last, partial strip) read other pixels or the buffers'
 /// padding: their lanes are computed and never used.
 ///
@@ -706,12 +712,12 @@ unsafe fn strip_weights_avx2(
     assert!(cols.len() == 8);
     assert!(n == 0 || ((n - 1) * w + x0 + 8 <= mag.len() && (n - 1) * w + x0 + 8 <= bins.len()));
     wts.resize(32 * n, 0.0);
-    idx.resize(16 * n, 0);
+    idx.resize(8 * n, 0);
     let xd: [f32; 8] = std::array::from_fn(|l| cols[l].xd);
     let omxd: [f32; 8] = std::array::from_fn(|l| cols[l].one_minus_xd);
     // SAFETY (all intrinsics): the CPU supports AVX2 (this function's contract); row y's loads
     // read pixels x0 .. x0 + 8 of it (inside `mag` and `bins`, asserted above) and its stores
-    // write values 32y .. 32y + 32 of `wts` and 16y .. 16y + 16 of `idx` (resized above).
+    // write values 32y .. 32y + 32 of `wts` and 8y .. 8y + 8 of `idx` (resized above).
     unsafe {
         let (xd_v, omxd_v) = (_mm256_loadu_ps(xd.as_ptr()), _mm256_loadu_ps(omxd.as_ptr()));
         let (norm_v, last_bin) = (_mm256_set1_ps(norm), _mm256_set1_epi32(N_BINS as i32 - 1));
@@ -732,13 +738,9 @@ unsafe fn strip_weights_avx2(
             for (k, v) in w4.iter().enumerate() {
                 _mm256_storeu_ps(wts.as_mut_ptr().add(32 * y + 8 * k), *v);
             }
-            let i2 = [
-                _mm256_add_epi32(base, _mm256_set1_epi32((N_BINS * r.top) as i32)),
-                _mm256_add_epi32(base, _mm256_set1_epi32((N_BINS * r.bottom) as i32)),
-            ];
-            for (k, v) in i2.iter().enumerate() {
-                _mm256_storeu_si256(idx.as_mut_ptr().add(16 * y + 8 * k).cast(), *v);
-            }
+            let first = if r.has_lo { r.top } else { r.bottom };
+            let i = _mm256_add_epi32(base, _mm256_set1_epi32((N_BINS * first) as i32));
+            _mm256_storeu_si256(idx.as_mut_ptr().add(8 * y).cast(), i);
         }
     }
 }
@@ -1027,9 +1029,10 @@ impl Fhog {
                         strip_weights_avx2((mag, bins), [w, x], rows, &lanes, norm, wts, idx)
                     };
                     let strip = (&wts[..], &idx[..]);
-                    let bounds = [nb, max_off];
                     for (l, &col) in lanes[..n].iter().enumerate() {
                         for &(y0, y1, lo, hi) in runs {
+                            // A row reaching both cells has its lower one wb cells further.
+                            let bounds = [nb, max_off, if lo { N_BINS * wb } else { 0 }];
                             let (cl, cr) = (col.has_left, col.has_right);
                             macro_rules! corners {
                                 ($($tl:literal $bl:literal $tr:literal $br:literal)*) => {
