@@ -71,7 +71,6 @@ pub struct ScaleFilter {
     cut_of: Vec<usize>,
     /// The patches of `cut`.
     patches: Vec<ImageBuf<u8>>,
-    hog: Vec<f32>,
     /// Scale-major: scale `s` of row `r` at `s·stride + r`.
     sample: Vec<f32>,
     /// The sample's spectrum along the scales, bin-major like `num`.
@@ -152,7 +151,6 @@ impl ScaleFilter {
             cut: Vec::with_capacity(n),
             cut_of: Vec::with_capacity(n),
             patches: vec![ImageBuf::new(model_sz[0], model_sz[1], 3); n],
-            hog: Vec::new(),
             sample: vec![0.0; stride * n],
             spec: vec![C32::default(); stride * nc],
             acc: vec![C32::default(); nc],
@@ -230,9 +228,15 @@ impl ScaleFilter {
             &mut self.batch,
         );
         for (patch, &i) in self.patches.iter().zip(&self.cut_of) {
-            self.fhog
-                .compute(patch, 4, SCALE_HOG_CHANNELS, &mut self.hog);
-            self.hogs[i * rows..][..rows].copy_from_slice(&self.hog[..rows]);
+            // Every patch has the model size, whose grid has `rows` values: all are written.
+            let hog = &mut self.hogs[i * rows..][..rows];
+            if self
+                .fhog
+                .compute_into(patch, 4, SCALE_HOG_CHANNELS, hog)
+                .is_none()
+            {
+                hog.fill(0.0);
+            }
         }
         for (s, &i) in self.which.iter().enumerate() {
             let w = self.window[s];

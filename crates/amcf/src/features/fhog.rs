@@ -802,52 +802,72 @@ impl Fhog {
         n_channels: usize,
         out: &mut Vec<f32>,
     ) -> (usize, usize) {
+        out.clear();
+        let Some((hb, wb)) = Self::grid(img, cell) else {
+            return (0, 0);
+        };
+        out.resize(n_channels.min(FHOG_CHANNELS) * hb * wb, 0.0);
+        self.dispatch(img, cell, out);
+        (hb, wb)
+    }
+
+    /// [`Fhog::compute`] into a slice that already has the output's size, `n_channels · cells_h ·
+    /// cells_w` values (no copy for a caller that keeps the channels in a larger buffer).
+    /// Returns `(cells_h, cells_w)`, or `None`, leaving `out` as it is, when the image gives no
+    /// grid (as for `compute`) or `out` does not have that size.
+    pub fn compute_into(
+        &mut self,
+        img: &ImageBuf<u8>,
+        cell: usize,
+        n_channels: usize,
+        out: &mut [f32],
+    ) -> Option<(usize, usize)> {
+        let (hb, wb) = Self::grid(img, cell)?;
+        if out.len() != n_channels.min(FHOG_CHANNELS) * hb * wb {
+            return None;
+        }
+        self.dispatch(img, cell, out);
+        Some((hb, wb))
+    }
+
+    /// The cell grid `(cells_h, cells_w)` of a valid image, if it has at least one cell.
+    fn grid(img: &ImageBuf<u8>, cell: usize) -> Option<(usize, usize)> {
+        if cell == 0 || !is_valid(img) {
+            return None;
+        }
+        let (hb, wb) = (img.height / cell, img.width / cell);
+        (hb > 0 && wb > 0).then_some((hb, wb))
+    }
+
+    /// The AVX2 copy of [`Fhog::compute_body`] where the CPU has AVX2, else the baseline one.
+    fn dispatch(&mut self, img: &ImageBuf<u8>, cell: usize, out: &mut [f32]) {
         #[cfg(target_arch = "x86_64")]
         if crate::simd::use_avx2() {
             // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
-            return unsafe { self.compute_avx2(img, cell, n_channels, out) };
+            return unsafe { self.compute_avx2(img, cell, out) };
         }
-        self.compute_body(img, cell, n_channels, out)
+        self.compute_body(img, cell, out)
     }
 
-    /// [`Fhog::compute`] compiled for AVX2 (the same operations per value).
+    /// [`Fhog::compute_body`] compiled for AVX2 (the same operations per value).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn compute_avx2(
-        &mut self,
-        img: &ImageBuf<u8>,
-        cell: usize,
-        n_channels: usize,
-        out: &mut Vec<f32>,
-    ) -> (usize, usize) {
-        self.compute_body(img, cell, n_channels, out)
+    unsafe fn compute_avx2(&mut self, img: &ImageBuf<u8>, cell: usize, out: &mut [f32]) {
+        self.compute_body(img, cell, out)
     }
 
-    /// The body of [`Fhog::compute`], inlined into both of its copies.
+    /// The channels of an image with a grid ([`Fhog::grid`]) into `out`, whose length is a
+    /// whole number of channels (at most 32) of that grid; inlined into both copies.
     #[inline(always)]
-    fn compute_body(
-        &mut self,
-        img: &ImageBuf<u8>,
-        cell: usize,
-        n_channels: usize,
-        out: &mut Vec<f32>,
-    ) -> (usize, usize) {
-        out.clear();
-        if cell == 0 || !is_valid(img) {
-            return (0, 0);
-        }
+    fn compute_body(&mut self, img: &ImageBuf<u8>, cell: usize, out: &mut [f32]) {
         let (hb, wb) = (img.height / cell, img.width / cell);
-        if hb == 0 || wb == 0 {
-            return (0, 0);
-        }
         self.gradient_bins(img);
         #[cfg(target_arch = "x86_64")]
         let strips = crate::simd::use_avx2();
         #[cfg(not(target_arch = "x86_64"))]
         let strips = false;
         self.histogram(img.width, cell, hb, wb, strips);
-        self.normalise(hb, wb, cell, n_channels.min(FHOG_CHANNELS), out);
-        (hb, wb)
+        self.normalise(hb, wb, cell, out);
     }
 
     /// [`gradient_mag`] with each orientation replaced by its histogram bin, into `self.mag` and
@@ -1098,17 +1118,13 @@ impl Fhog {
     }
 
     /// Contrast-insensitive bins, block normalisers (`hogNormMatrix`) and the normalised, clipped
-    /// output channels (`hogChannels`), written planar into `out`.
+    /// output channels (`hogChannels`), written planar into `out` (`n_channels · hb · wb` values,
+    /// every one written).
     #[inline(always)]
-    fn normalise(
-        &mut self,
-        hb: usize,
-        wb: usize,
-        cell: usize,
-        n_channels: usize,
-        out: &mut Vec<f32>,
-    ) {
+    fn normalise(&mut self, hb: usize, wb: usize, cell: usize, out: &mut [f32]) {
         let nb = hb * wb;
+        let n_channels = out.len() / nb;
+        assert!(out.len() == n_channels * nb && n_channels <= FHOG_CHANNELS);
         let hist = &self.hist[..];
 
         // Contrast-insensitive bins R2[o] = R1[o] + R1[o + 9].
@@ -1180,8 +1196,6 @@ impl Fhog {
         }
         let n4: [&[f32]; 4] = std::array::from_fn(|k| &self.norm4[k * nb..][..nb]);
 
-        out.clear();
-        out.resize(n_channels * nb, 0.0);
         // Channels 0–17 from R1, 18–26 from R2: sum over the 4 normalisers of 0.5·min(v·N, 0.2).
         // Cells are independent, so eight of them go through the same operations in SIMD lanes
         // (plain arrays, which the AVX2 copy of this code vectorises 8 wide and the baseline copy
@@ -1220,7 +1234,7 @@ impl Fhog {
             }
         }
         // Channels 27–30: texture, per normaliser the sum over the 18 sensitive bins of
-        // 0.2357·min(v·N, 0.2); channel 31 stays zero.
+        // 0.2357·min(v·N, 0.2); channel 31 is zero.
         if n_channels > N_BINS + N_ORIENTS {
             // Each cell's sum runs over the bins in order from 0, as before; eight cells per
             // lane group, the sum held in registers.
@@ -1249,6 +1263,9 @@ impl Fhog {
                     t_plane[i] = acc;
                 }
             }
+        }
+        if n_channels == FHOG_CHANNELS {
+            out[(FHOG_CHANNELS - 1) * nb..].fill(0.0);
         }
     }
 }
@@ -1543,8 +1560,9 @@ mod tests {
         let mut f = Fhog::new();
         f.hist = vec![0.0; N_BINS * 4];
         f.hist[..9 * 4].fill(1.0);
-        let mut out = Vec::new();
-        f.normalise(2, 2, 4, 32, &mut out);
+        // NaN first: every value must be written (channel 31 too).
+        let mut out = vec![f32::NAN; 32 * 4];
+        f.normalise(2, 2, 4, &mut out);
         let n = 1.0 / (36.0f64 + 1e-4 / 4.0 / 256.0).sqrt();
         for ch in 0..32 {
             let want = match ch {
@@ -1565,8 +1583,9 @@ mod tests {
         f.hist = vec![0.0; N_BINS * 4];
         f.hist[..9 * 4].fill(1.0);
         f.hist[0] = 10.0;
-        f.normalise(2, 2, 4, 27, &mut out);
-        assert_eq!(out.len(), 27 * 4);
+        let mut out = vec![f32::NAN; 27 * 4];
+        f.normalise(2, 2, 4, &mut out);
+        assert!(out.iter().all(|v| v.is_finite()));
         let n = 1.0 / (100.0f64 + 8.0 + 27.0).sqrt();
         assert!((f64::from(out[0]) - 0.4).abs() < 1e-6);
         for (cell, &v) in out.iter().enumerate().take(4).skip(1) {
@@ -1583,8 +1602,9 @@ mod tests {
         let mut f = Fhog::new();
         f.hist = vec![0.0; N_BINS * 2];
         f.hist[..2].copy_from_slice(&[0.3, 0.5]);
-        let mut out = Vec::new();
-        f.normalise(1, 2, 4, 32, &mut out);
+        let mut out = vec![f32::NAN; 32 * 2];
+        f.normalise(1, 2, 4, &mut out);
+        assert!(out.iter().all(|v| v.is_finite()));
         for ch in [0, 18] {
             assert!((out[ch * 2] - 0.027).abs() < 1e-7, "{}", out[ch * 2]);
             assert!(
@@ -1701,6 +1721,28 @@ mod tests {
 
     /// The AVX2 gradient against the scalar `gradient_rows`, bit for bit, on noise, flat areas,
     /// saturated edges and every width around the 8-pixel groups (and heights 1 to 3).
+    #[test]
+    fn compute_into_equals_compute_and_checks_the_size() {
+        let img = gray(21, 30, |y, x| ((x * 37 + y * 11 + x * y) % 256) as u8);
+        let mut f = Fhog::new();
+        for n in [27, 31, 32] {
+            let mut want = Vec::new();
+            assert_eq!(f.compute(&img, 4, n, &mut want), (5, 7));
+            let mut got = vec![f32::NAN; n * 35];
+            assert_eq!(f.compute_into(&img, 4, n, &mut got), Some((5, 7)));
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&got), bits(&want), "{n} channels");
+        }
+        // A slice of another size, or an image without a grid, is left as it is.
+        let mut short = vec![7.0f32; 27 * 35 - 1];
+        assert_eq!(f.compute_into(&img, 4, 27, &mut short), None);
+        assert!(short.iter().all(|&v| v == 7.0));
+        let tiny = gray(3, 30, |_, _| 9);
+        let mut none = vec![7.0f32; 0];
+        assert_eq!(f.compute_into(&tiny, 4, 27, &mut none), None);
+        assert_eq!(f.compute_into(&img, 0, 27, &mut none), None);
+    }
+
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn strip_histogram_equals_the_column_code() {

@@ -20,7 +20,6 @@ pub struct FeatureExtractor {
     fhog: fhog::Fhog,
     patch_4cf: ImageBuf<u8>,
     patch_cf: ImageBuf<u8>,
-    hog: Vec<f32>,
 }
 
 impl FeatureExtractor {
@@ -37,17 +36,20 @@ impl FeatureExtractor {
         debug_assert_eq!(out.len(), CHANNELS * plane);
         self.patch_4cf.reshape(4 * cf[0], 4 * cf[1], 3);
         self.resizer.resize_u8_auto(patch, &mut self.patch_4cf);
-        let (ch, cw) = self
+        let (gray, rest) = out.split_at_mut(plane);
+        let (hog, cn) = rest.split_at_mut(HOG_CHANNELS * plane);
+        // The 4·cf patch has exactly the cf grid, so this always writes all of `hog`.
+        let grid = self
             .fhog
-            .compute(&self.patch_4cf, 4, HOG_CHANNELS, &mut self.hog);
-        debug_assert_eq!([ch, cw], cf);
+            .compute_into(&self.patch_4cf, 4, HOG_CHANNELS, hog);
+        debug_assert_eq!(grid, Some((cf[0], cf[1])));
+        if grid.is_none() {
+            hog.fill(0.0);
+        }
         self.patch_cf.reshape(cf[0], cf[1], 3);
         self.resizer
             .resize_u8_auto(&self.patch_4cf, &mut self.patch_cf);
-        let (gray, rest) = out.split_at_mut(plane);
         gray::gray_feature(&self.patch_cf, gray);
-        let (hog, cn) = rest.split_at_mut(HOG_CHANNELS * plane);
-        hog.copy_from_slice(&self.hog[..HOG_CHANNELS * plane]);
         colornames::color_names(&self.patch_cf, cn);
     }
 }
