@@ -510,22 +510,57 @@ pub fn box_mean(
     for r in 1..=h {
         integral[r * iw] = 0.0;
     }
-    for r in 0..h {
-        let mut run = 0f64;
-        for c in 0..w {
-            run += f64::from(map[r * w + c]);
-            integral[(r + 1) * iw + c + 1] = integral[r * iw + c + 1] + run;
+    // Row r + 1 is row r plus the running sum of map row r. The running sums first, four rows
+    // at a time (four independent chains of additions instead of one), into the rows
+    // themselves; then each row adds the row above it (the same f64 additions of the same
+    // values as one pass, `above + run`).
+    let mut r = 0;
+    while r < h {
+        let n = (h - r).min(4);
+        let rows = &mut integral[(r + 1) * iw..(r + 1 + n) * iw];
+        if n == 4 {
+            let (i0, rest) = rows.split_at_mut(iw);
+            let (i1, rest) = rest.split_at_mut(iw);
+            let (i2, i3) = rest.split_at_mut(iw);
+            let m: [&[f32]; 4] = std::array::from_fn(|k| &map[(r + k) * w..][..w]);
+            let mut run = [0f64; 4];
+            for c in 0..w {
+                run[0] += f64::from(m[0][c]);
+                run[1] += f64::from(m[1][c]);
+                run[2] += f64::from(m[2][c]);
+                run[3] += f64::from(m[3][c]);
+                i0[c + 1] = run[0];
+                i1[c + 1] = run[1];
+                i2[c + 1] = run[2];
+                i3[c + 1] = run[3];
+            }
+        } else {
+            for (k, row) in rows.chunks_exact_mut(iw).enumerate() {
+                let mut run = 0f64;
+                for (v, &x) in row[1..].iter_mut().zip(&map[(r + k) * w..][..w]) {
+                    run += f64::from(x);
+                    *v = run;
+                }
+            }
         }
+        for k in 0..n {
+            let (above, row) = integral[(r + k) * iw..(r + k + 2) * iw].split_at_mut(iw);
+            for (v, a) in row[1..].iter_mut().zip(&above[1..]) {
+                // `run + above`: the same sum as `above + run` (addition commutes exactly).
+                *v += *a;
+            }
+        }
+        r += n;
     }
     let area = (bh * bw) as f64;
+    let n = w - bw + 1;
     for i in 0..=h - bh {
-        for j in 0..=w - bw {
-            let s = integral[(i + bh) * iw + j + bw]
-                - integral[i * iw + j + bw]
-                - integral[(i + bh) * iw + j]
-                + integral[i * iw + j];
-            out.push((s / area) as f32);
-        }
+        let (top, bottom) = (&integral[i * iw..][..iw], &integral[(i + bh) * iw..][..iw]);
+        let boxes = bottom[bw..]
+            .iter()
+            .zip(&top[bw..])
+            .zip(bottom[..n].iter().zip(&top[..n]));
+        out.extend(boxes.map(|((br, tr), (bl, tl))| ((br - tr - bl + tl) / area) as f32));
     }
 }
 
@@ -824,6 +859,54 @@ mod tests {
             max_abs_diff(m.fg_hist(), &fg_want) > 1e-4,
             "frame 2 must change the model"
         );
+    }
+
+    #[test]
+    fn box_mean_equals_the_one_pass_integral_image() {
+        // The integral image row by row in one pass (the reference's order), then the boxes.
+        let one_pass = |map: &[f32], [h, w]: [usize; 2], [bh, bw]: [usize; 2]| {
+            let iw = w + 1;
+            let mut ii = vec![0f64; (h + 1) * iw];
+            for r in 0..h {
+                let mut run = 0f64;
+                for c in 0..w {
+                    run += f64::from(map[r * w + c]);
+                    ii[(r + 1) * iw + c + 1] = ii[r * iw + c + 1] + run;
+                }
+            }
+            let mut out = Vec::new();
+            for i in 0..=h - bh {
+                for j in 0..=w - bw {
+                    let s =
+                        ii[(i + bh) * iw + j + bw] - ii[i * iw + j + bw] - ii[(i + bh) * iw + j]
+                            + ii[i * iw + j];
+                    out.push((s / (bh * bw) as f64) as f32);
+                }
+            }
+            out
+        };
+        let mut seed = 99u32;
+        let (mut out, mut ii) = (Vec::new(), Vec::new());
+        // Heights around the groups of four rows; values of many magnitudes.
+        for (h, w, bh, bw) in [
+            (1, 7, 1, 3),
+            (3, 5, 2, 2),
+            (4, 9, 4, 1),
+            (5, 6, 3, 4),
+            (9, 11, 7, 5),
+            (30, 17, 9, 8),
+        ] {
+            let map: Vec<f32> = (0..h * w)
+                .map(|_| {
+                    seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                    (seed >> 8) as f32 / (1u32 << 24) as f32 * 10f32.powi(-((seed % 7) as i32))
+                })
+                .collect();
+            box_mean(&map, [h, w], [bh, bw], &mut out, &mut ii);
+            let want = one_pass(&map, [h, w], [bh, bw]);
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&out), bits(&want), "{h}x{w}, box {bh}x{bw}");
+        }
     }
 
     #[test]
