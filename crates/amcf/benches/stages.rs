@@ -134,7 +134,11 @@ mod features {
         let p = boat1_patch();
         let (h, w) = (SCALE_MODEL[0], SCALE_MODEL[1]);
         let data = (0..h)
-            .flat_map(|y| p.data[((72 + y) * p.width + 54) * 3..][..w * 3].to_vec())
+            .flat_map(|y| {
+                p.data[((72 + y) * p.width + 54) * 3..][..w * 3]
+                    .iter()
+                    .copied()
+            })
             .collect();
         let img = ImageBuf {
             height: h,

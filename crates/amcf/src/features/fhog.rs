@@ -587,8 +587,8 @@ struct ColSplit {
 /// (`[nb][18]`) from the strip's weights and indices ([`strip_weights_avx2`]), in the order of
 /// [`histogram_column`]: of the four corners top-left, bottom-left, top-right, bottom-right,
 /// those flagged `TL`, `BL`, `TR`, `BR` (the cells the column's and the rows' splits reach).
-/// Cell-major, a column's pixels touch about 4 KB of the histogram instead of 18 planes
-/// (98 KB on the tracker's 44×31 grid, more than the L1 cache holds).
+/// Cell-major, a column's pixels touch two cells per cell row, 18 values each (6.3 KB on the
+/// tracker's 44×31 grid), instead of lines of 18 planes (98 KB in all, more than the L1 cache).
 ///
 /// A row's index is that of its first cell row that receives weight (`top`, or `bottom` for
 /// the rows reaching only their lower cell); `lower` is `18·wb` when the rows reach both (their
@@ -1801,6 +1801,8 @@ mod tests {
                 f.histogram(w, cell, hb, wb, false);
                 let columns: Vec<u32> = f.hist.iter().map(|v| v.to_bits()).collect();
                 f.histogram(w, cell, hb, wb, true);
+                // The strip path ran (only it fills the cell-major buffer).
+                assert_eq!(f.cells.len(), N_BINS * hb * wb, "{h}x{w}, cell {cell}");
                 let strips: Vec<u32> = f.hist.iter().map(|v| v.to_bits()).collect();
                 assert_eq!(columns, strips, "{h}x{w}, cell {cell}");
                 assert!(f.hist.iter().any(|&v| v > 0.0));
