@@ -558,6 +558,12 @@ impl PairedSignals {
                     std::array::from_fn(|l| C32::new((zr[l] + cr[l]) * 0.5, (zi[l] - ci[l]) * 0.5));
                 let b: [C32; L] =
                     std::array::from_fn(|l| C32::new((zi[l] + ci[l]) * 0.5, (cr[l] - zr[l]) * 0.5));
+                if nb == L {
+                    // A full group: fixed-size stores (a copy of a run-time length is a call).
+                    bins[r0..r0 + L].copy_from_slice(&a);
+                    bins[r0 + L..r0 + 2 * L].copy_from_slice(&b);
+                    continue;
+                }
                 bins[r0..r0 + na].copy_from_slice(&a[..na]);
                 if nb > 0 {
                     // (nb > 0 only when r0 + L < rows.)
