@@ -37,7 +37,7 @@ fn dct_rows(s: usize, n: usize) -> Vec<f64> {
 }
 
 /// Output columns that [`dot_block_rows`] keeps in registers together.
-const DOT_BLOCK: usize = 8;
+const DOT_BLOCK: usize = 16;
 
 /// Rounds `n` up to whole blocks of [`dot_block_rows`].
 fn padded(n: usize) -> usize {
@@ -90,6 +90,19 @@ impl HalfDct {
     #[inline(always)]
     fn fold(&self, x: &[f64], len: usize, sum: &mut [f64], dif: &mut [f64]) {
         let n = self.n;
+        if len == 1 {
+            // One row: the pairs (x_i, x_{n−1−i}) from both ends at once, so that it vectorises.
+            let m = n / 2;
+            let pairs = x[..m].iter().zip(x[n - m..n].iter().rev());
+            for ((su, di), (&a, &b)) in sum[..m].iter_mut().zip(&mut dif[..m]).zip(pairs) {
+                *su = a + b;
+                *di = a - b;
+            }
+            if n % 2 == 1 {
+                (sum[m], dif[m]) = (x[m], x[m]);
+            }
+            return;
+        }
         for i in 0..self.half {
             let (a, b) = (&x[i * len..][..len], &x[(n - 1 - i) * len..][..len]);
             let (su, di) = (&mut sum[i * len..][..len], &mut dif[i * len..][..len]);
@@ -257,7 +270,8 @@ impl PerceptualHash {
 }
 
 /// `out[l] += Σ_j a[j] · m[j][l]` for the `out.len()` columns of the row-major matrix `m` (row
-/// length `cols`), each sum taken over `j` in order, eight columns at a time in registers.
+/// length `cols`), each sum taken over `j` in order, sixteen columns at a time in registers (four AVX2
+/// accumulators in flight; with eight, the two waited on the latency of the additions).
 #[inline(always)]
 fn dot_block_rows(a: &[f64], m: &[f64], cols: usize, out: &mut [f64]) {
     const B: usize = DOT_BLOCK;
@@ -378,6 +392,29 @@ mod tests {
         assert!((blk[0] - 100.0 * 48f64.sqrt()).abs() < 1e-10);
         assert!(blk[1..].iter().all(|v| v.abs() < 1e-10));
         assert_eq!(bits.len(), 16);
+    }
+
+    #[test]
+    fn one_row_fold_pairs_both_ends() {
+        // The one-row fold against its definition: x_i ± x_{n−1−i}, the middle value in both.
+        for n in 1..=9usize {
+            let x: Vec<f64> = (0..n).map(|i| (i * i) as f64 * 0.37 - 1.5).collect();
+            let t = HalfDct::new(1, n);
+            let (mut sum, mut dif) = (vec![f64::NAN; t.half], vec![f64::NAN; t.half]);
+            t.fold(&x, 1, &mut sum, &mut dif);
+            for i in 0..t.half {
+                let j = n - 1 - i;
+                let (su, di) = if i == j {
+                    (x[i], x[i])
+                } else {
+                    (x[i] + x[j], x[i] - x[j])
+                };
+                assert_eq!(
+                    (sum[i].to_bits(), dif[i].to_bits()),
+                    (su.to_bits(), di.to_bits())
+                );
+            }
+        }
     }
 
     #[test]
