@@ -20,6 +20,79 @@ pub fn hist_index(r: u8, g: u8, b: u8) -> usize {
     usize::from(r >> 3) * 1024 + usize::from(g >> 3) * 32 + usize::from(b >> 3)
 }
 
+/// Pixels whose bins [`bin_indices`] computes at a time (a buffer on the stack).
+const BIN_CHUNK: usize = 256;
+
+/// [`hist_index`] of each of the `out.len()` pixels of the interleaved RGB bytes `rgb`
+/// (`3·out.len()` of them), eight at a time in AVX2 lanes where the CPU has it.
+fn bin_indices(rgb: &[u8], out: &mut [u32]) {
+    assert_eq!(
+        rgb.len(),
+        3 * out.len(),
+        "bin_indices: three bytes per pixel"
+    );
+    #[allow(unused_mut)]
+    let mut done = 0;
+    #[cfg(target_arch = "x86_64")]
+    if crate::simd::use_avx2() {
+        // SAFETY: the CPU supports AVX2 (checked at run time by `use_avx2`).
+        done = unsafe { bin_indices_avx2(rgb, out) };
+    }
+    for (o, p) in out[done..].iter_mut().zip(rgb[3 * done..].chunks_exact(3)) {
+        // HIST_LEN = 2^15 bins: the index fits.
+        *o = hist_index(p[0], p[1], p[2]) as u32;
+    }
+}
+
+/// [`bin_indices`] of the first pixels, eight per step, each step reading the 28 bytes from its
+/// first pixel (two 16-byte loads, 12 bytes used of each); returns the pixels done (the rest,
+/// fewer than 10, is left to the caller).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn bin_indices_avx2(rgb: &[u8], out: &mut [u32]) -> usize {
+    use std::arch::x86_64::*;
+    let n = out.len().min(rgb.len() / 3);
+    // Step k reads bytes 24k .. 24k + 28, which must lie inside `rgb`.
+    let steps = if 3 * n >= 28 {
+        (3 * n - 28) / 24 + 1
+    } else {
+        0
+    };
+    // Byte c of pixel j of each 12-byte half to the low byte of 32-bit lane j of its half.
+    let pick = |c: i8| {
+        let l: [i8; 16] = std::array::from_fn(|i| {
+            if i % 4 == 0 {
+                3 * (i / 4) as i8 + c
+            } else {
+                -1
+            }
+        });
+        let v = _mm_loadu_si128(l.as_ptr().cast());
+        _mm256_inserti128_si256::<1>(_mm256_castsi128_si256(v), v)
+    };
+    let (pr, pg, pb) = (pick(0), pick(1), pick(2));
+    let top5 = _mm256_set1_epi32(0xF8);
+    for k in 0..steps {
+        // SAFETY: 24k + 28 <= 3n <= rgb.len() (the choice of `steps`), and the store writes
+        // out[8k .. 8k + 8] with 8k + 8 <= n (8·steps <= n − 1 for 3n >= 28).
+        unsafe {
+            let lo = _mm_loadu_si128(rgb.as_ptr().add(24 * k).cast());
+            let hi = _mm_loadu_si128(rgb.as_ptr().add(24 * k + 12).cast());
+            let px = _mm256_inserti128_si256::<1>(_mm256_castsi128_si256(lo), hi);
+            // (r >> 3)·1024 = (r & 0xF8) << 7, (g >> 3)·32 = (g & 0xF8) << 2.
+            let r = _mm256_slli_epi32::<7>(_mm256_and_si256(_mm256_shuffle_epi8(px, pr), top5));
+            let g = _mm256_slli_epi32::<2>(_mm256_and_si256(_mm256_shuffle_epi8(px, pg), top5));
+            let b = _mm256_srli_epi32::<3>(_mm256_shuffle_epi8(px, pb));
+            let idx = _mm256_or_si256(_mm256_or_si256(r, g), b);
+            _mm256_storeu_si256(out.as_mut_ptr().add(8 * k).cast(), idx);
+        }
+    }
+    8 * steps
+}
+
 /// Scratch of [`ColourModel::response`]: the likelihood map and its integral image.
 #[derive(Debug, Clone, Default)]
 pub struct ColourScratch {
@@ -195,10 +268,15 @@ impl ColourModel {
         let (fgm, bgm) = (&fg_mask.data[..px.min(fg_mask.data.len())], &bg_mask.data);
         let masks = fgm.chunks(run).zip(bgm.chunks(run));
         if patch.channels == 3 {
-            // RGB patches (the tracker's): slices of equal length, no per-pixel counter.
+            // RGB patches (the tracker's): slices of equal length, the bins computed in lanes.
             for (rgb, (f, b)) in patch.data.chunks(3 * run).zip(masks) {
-                let pixels = rgb.chunks_exact(3).map(|p| [p[0], p[1], p[2]]);
-                counts.add(pixels, f.iter().zip(b));
+                let mut bins = [0u32; BIN_CHUNK];
+                let pieces = rgb.chunks(3 * BIN_CHUNK);
+                for (rgb, (f, b)) in pieces.zip(f.chunks(BIN_CHUNK).zip(b.chunks(BIN_CHUNK))) {
+                    let n = f.len().min(b.len()).min(rgb.len() / 3);
+                    bin_indices(&rgb[..3 * n], &mut bins[..n]);
+                    counts.add_bins(&bins[..n], f.iter().zip(b));
+                }
                 counts.flush();
             }
         } else {
@@ -266,10 +344,21 @@ impl ColourModel {
         out.clear();
         let table = bins_of(&self.bin_likelihood);
         let p = |[r, g, b]: [u8; 3]| table[hist_index(r, g, b)];
-        // RGB patches (the tracker's) with the channel count as a constant.
+        // RGB patches (the tracker's): the bins computed in lanes, a chunk at a time.
         if patch.channels == 3 {
-            let pixels = patch.data.chunks_exact(3).map(|p| [p[0], p[1], p[2]]);
-            out.extend(pixels.take(patch.width * patch.height).map(p));
+            let px = patch.width * patch.height;
+            let data = &patch.data[..(3 * px).min(patch.data.len())];
+            let mut bins = [0u32; BIN_CHUNK];
+            for rgb in data.chunks(3 * BIN_CHUNK) {
+                let n = rgb.len() / 3;
+                bin_indices(&rgb[..3 * n], &mut bins[..n]);
+                // Every bin is below HIST_LEN = 2^15; the mask only spares the bounds checks.
+                out.extend(
+                    bins[..n]
+                        .iter()
+                        .map(|&i| table[i as usize & (HIST_LEN - 1)]),
+                );
+            }
         } else {
             out.extend(rgb_pixels(patch).map(p));
         }
@@ -343,6 +432,22 @@ impl Counts<'_> {
             if old == 0 && m != 0 && !self.visited[bin] {
                 self.visited[bin] = true;
                 // HIST_LEN = 2^15 bins: the index fits.
+                self.touched.push(bin as u32);
+            }
+        }
+    }
+
+    /// [`Counts::add`] of pixels given by their bins ([`bin_indices`]).
+    #[inline(always)]
+    fn add_bins<'m>(&mut self, bins: &[u32], masks: impl Iterator<Item = (&'m u8, &'m u8)>) {
+        for (&bin, (&mf, &mb)) in bins.iter().zip(masks) {
+            // Every bin is below HIST_LEN = 2^15; the mask only spares the bounds checks.
+            let bin = bin as usize & (HIST_LEN - 1);
+            let m = u64::from(mf) | u64::from(mb) << 32;
+            let old = self.packed[bin];
+            self.packed[bin] = old + m;
+            if old == 0 && m != 0 && !self.visited[bin] {
+                self.visited[bin] = true;
                 self.touched.push(bin as u32);
             }
         }
@@ -583,6 +688,25 @@ mod tests {
     fn max_abs_diff(a: &[f32], b: &[f32]) -> f32 {
         assert_eq!(a.len(), b.len());
         a.iter().zip(b).fold(0f32, |m, (x, y)| m.max((x - y).abs()))
+    }
+
+    #[test]
+    fn bin_indices_equal_hist_index() {
+        // Every length up to a few steps past the lanes' tail rule, every byte value in each
+        // channel position.
+        let bytes: Vec<u8> = (0..300usize)
+            .flat_map(|k| [k % 256, 255 - k % 256, 7 * k % 256].map(|v| v as u8))
+            .collect();
+        for n in (0..60).chain([255, 256, 257, 300]) {
+            let rgb = &bytes[..3 * n];
+            let mut got = vec![u32::MAX; n];
+            bin_indices(rgb, &mut got);
+            let want: Vec<u32> = rgb
+                .chunks_exact(3)
+                .map(|p| hist_index(p[0], p[1], p[2]) as u32)
+                .collect();
+            assert_eq!(got, want, "{n} pixels");
+        }
     }
 
     #[test]
