@@ -116,11 +116,13 @@ pub struct ColourModel {
     bg: Vec<f32>,
     /// `fg/(fg + bg)` per bin, kept up to date with the histograms.
     bin_likelihood: Vec<f32>,
-    /// fg and bg masks at `bg_area` resolution, then at patch resolution (u8 0/1).
+    /// fg and bg masks at `bg_area` resolution (u8 0/1), rebuilt for each new geometry.
     fg_mask_full: ImageBuf<u8>,
     bg_mask_full: ImageBuf<u8>,
-    fg_mask: ImageBuf<u8>,
-    bg_mask: ImageBuf<u8>,
+    /// The masks at patch resolution of the last [`MASK_SETS`] geometries, and the set the next
+    /// new geometry replaces (the oldest).
+    mask_sets: [MaskSet; MASK_SETS],
+    next_set: usize,
     /// Mask-weighted counts per bin of the frame being learned.
     fg_count: Vec<u64>,
     bg_count: Vec<u64>,
@@ -130,9 +132,20 @@ pub struct ColourModel {
     /// The bins with a nonzero count (each once), and a flag per bin for "in `touched`".
     touched: Vec<u32>,
     visited: Vec<bool>,
-    /// `(bg_area, fg_area, target_sz, patch size)` the masks were last built for: they depend
-    /// on nothing else, so they are rebuilt only when one of these changes.
-    masks_for: Option<[[usize; 2]; 4]>,
+}
+
+/// Geometries whose patch-resolution masks a [`ColourModel`] keeps: a scale that steps back and
+/// forth brings the same few back (each set is two masks of the patch size).
+const MASK_SETS: usize = 4;
+
+/// The fg and bg masks at patch resolution for one geometry.
+#[derive(Debug, Clone, Default)]
+struct MaskSet {
+    /// `(bg_area, fg_area, target_sz, patch size)` the masks were built for: they depend on
+    /// nothing else.
+    key: Option<[[usize; 2]; 4]>,
+    fg: ImageBuf<u8>,
+    bg: ImageBuf<u8>,
 }
 
 impl Default for ColourModel {
@@ -150,14 +163,13 @@ impl ColourModel {
             bin_likelihood: vec![0.0; HIST_LEN],
             fg_mask_full: ImageBuf::default(),
             bg_mask_full: ImageBuf::default(),
-            fg_mask: ImageBuf::default(),
-            bg_mask: ImageBuf::default(),
+            mask_sets: Default::default(),
+            next_set: 0,
             fg_count: vec![0; HIST_LEN],
             bg_count: vec![0; HIST_LEN],
             packed: vec![0; HIST_LEN],
             touched: Vec::with_capacity(HIST_LEN),
             visited: vec![false; HIST_LEN],
-            masks_for: None,
         }
     }
 
@@ -197,30 +209,42 @@ impl ColourModel {
         resizer: &mut Resizer,
     ) {
         let key = [bg_area, fg_area, target_sz, patch.size_hw()];
-        // Taken out of `self` for the duration of the call (no allocation), then put back.
-        let mut fg_mask = std::mem::take(&mut self.fg_mask);
-        let mut bg_mask = std::mem::take(&mut self.bg_mask);
-        if self.masks_for != Some(key) {
-            build_masks(
-                &mut self.bg_mask_full,
-                &mut self.fg_mask_full,
-                bg_area,
-                fg_area,
-                target_sz,
-            );
-            for (full, norm) in [
-                (&self.fg_mask_full, &mut fg_mask),
-                (&self.bg_mask_full, &mut bg_mask),
-            ] {
-                norm.height = patch.height;
-                norm.width = patch.width;
-                resizer.resize_u8_auto(full, norm);
+        let slot = match self.mask_sets.iter().position(|m| m.key == Some(key)) {
+            Some(i) => i,
+            None => {
+                if self.mask_sets.iter().all(|m| m.key.is_none()) {
+                    // Every set at the patch size at once, so that no later geometry allocates.
+                    for m in &mut self.mask_sets {
+                        m.fg.reshape(patch.height, patch.width, 1);
+                        m.bg.reshape(patch.height, patch.width, 1);
+                    }
+                }
+                let i = self.next_set;
+                self.next_set = (i + 1) % MASK_SETS;
+                build_masks(
+                    &mut self.bg_mask_full,
+                    &mut self.fg_mask_full,
+                    bg_area,
+                    fg_area,
+                    target_sz,
+                );
+                let set = &mut self.mask_sets[i];
+                for (full, norm) in [
+                    (&self.fg_mask_full, &mut set.fg),
+                    (&self.bg_mask_full, &mut set.bg),
+                ] {
+                    norm.height = patch.height;
+                    norm.width = patch.width;
+                    resizer.resize_u8_auto(full, norm);
+                }
+                set.key = Some(key);
+                i
             }
-            self.masks_for = Some(key);
-        }
-        self.learn_from_masks(patch, &fg_mask, &bg_mask, rate);
-        self.fg_mask = fg_mask;
-        self.bg_mask = bg_mask;
+        };
+        // Taken out of `self` for the duration of the call (no allocation), then put back.
+        let set = std::mem::take(&mut self.mask_sets[slot]);
+        self.learn_from_masks(patch, &set.fg, &set.bg, rate);
+        self.mask_sets[slot] = set;
     }
 
     /// Histogram update from masks already at patch resolution (§13): each new histogram is the
@@ -932,6 +956,44 @@ mod tests {
     }
 
     #[test]
+    fn kept_mask_sets_equal_masks_built_afresh() {
+        // Geometries coming back (kept sets) and more than MASK_SETS of them (the oldest
+        // replaced): the histograms equal those learned from masks built for every call.
+        let (h, w) = (37usize, 29usize);
+        let patch = ImageBuf {
+            height: h,
+            width: w,
+            channels: 3,
+            data: (0..h * w * 3)
+                .map(|i| ((i * 53 + i / 5) % 256) as u8)
+                .collect(),
+        };
+        let g = |k: usize| -> [[usize; 2]; 3] {
+            let t = [20 + 2 * k, 14 + k];
+            [[2 * t[0], 2 * t[1] + 2], [t[0] + 6, t[1] + 4], t]
+        };
+        let (mut kept, mut afresh) = (ColourModel::new(), ColourModel::new());
+        let mut rs = Resizer::new();
+        for (step, k) in [0, 1, 0, 2, 3, 4, 0, 1, 5, 1, 4].into_iter().enumerate() {
+            let [bg_area, fg_area, target] = g(k);
+            let rate = (step > 0).then_some(0.04);
+            kept.learn(&patch, bg_area, fg_area, target, rate, &mut rs);
+            let (mut bg_full, mut fg_full) = (ImageBuf::default(), ImageBuf::default());
+            build_masks(&mut bg_full, &mut fg_full, bg_area, fg_area, target);
+            let (mut fg, mut bg) = (ImageBuf::default(), ImageBuf::default());
+            for (full, norm) in [(&fg_full, &mut fg), (&bg_full, &mut bg)] {
+                norm.reshape(h, w, 1);
+                Resizer::new().resize_u8_auto(full, norm);
+            }
+            afresh.learn_from_masks(&patch, &fg, &bg, rate);
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(kept.fg_hist()), bits(afresh.fg_hist()), "step {step}");
+            assert_eq!(bits(kept.bg_hist()), bits(afresh.bg_hist()), "step {step}");
+        }
+        assert!(kept.mask_sets.iter().all(|set| set.key.is_some()));
+    }
+
+    #[test]
     fn f1_histograms_from_patch_and_geometry() {
         let Some(patch) = image("frame1/f1_im_patch_bg") else {
             return;
@@ -953,10 +1015,9 @@ mod tests {
         assert_eq!(dbg, 0.0);
         // The resized masks stay 0/1.
         assert!(m
-            .fg_mask
-            .data
+            .mask_sets
             .iter()
-            .chain(&m.bg_mask.data)
+            .flat_map(|set| set.fg.data.iter().chain(&set.bg.data))
             .all(|&v| v <= 1));
         // The frame-2 update blends a fresh frame-2 histogram in with rate 0.023.
         let Some(patch2) = image("frame1/f2_im_patch_bg") else {
