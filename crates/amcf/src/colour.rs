@@ -299,14 +299,19 @@ impl ColourModel {
                 for (rgb, (f, b)) in pieces.zip(f.chunks(BIN_CHUNK).zip(b.chunks(BIN_CHUNK))) {
                     let n = f.len().min(b.len()).min(rgb.len() / 3);
                     bin_indices(&rgb[..3 * n], &mut bins[..n]);
-                    counts.add_bins(&bins[..n], f.iter().zip(b));
+                    let bins = bins[..n].iter().map(|&bin| bin as usize);
+                    counts.add(bins, f.iter().zip(b));
                 }
                 counts.flush();
             }
         } else {
             let mut pixels = rgb_pixels(patch);
             for (f, b) in masks {
-                counts.add(pixels.by_ref().take(f.len()), f.iter().zip(b));
+                let bins = pixels
+                    .by_ref()
+                    .take(f.len())
+                    .map(|[r, g, b]| hist_index(r, g, b));
+                counts.add(bins, f.iter().zip(b));
                 counts.flush();
             }
         }
@@ -437,36 +442,20 @@ struct Counts<'a> {
 const PACKED_PIXELS: usize = (u32::MAX / 255) as usize;
 
 impl Counts<'_> {
-    /// Adds every pixel's mask values to its packed bin count and lists the bins that get a
-    /// nonzero count (a bin whose pixels all have zero masks keeps a count of 0, which
-    /// [`blend`] treats as every bin outside the list, with the same formula). One
-    /// read-modify-write per pixel: the fg and bg values share a 64-bit counter. At most
-    /// [`PACKED_PIXELS`] pixels between [`Counts::flush`]es.
+    /// Adds every pixel's mask values to the packed count of its bin (`bins`: one per pixel,
+    /// each below [`HIST_LEN`]) and lists the bins that get a nonzero count (a bin whose pixels
+    /// all have zero masks keeps a count of 0, which [`blend`] treats as every bin outside the
+    /// list, with the same formula). One read-modify-write per pixel: the fg and bg values
+    /// share a 64-bit counter. At most [`PACKED_PIXELS`] pixels between [`Counts::flush`]es.
     #[inline(always)]
     fn add<'m>(
         &mut self,
-        pixels: impl Iterator<Item = [u8; 3]>,
+        bins: impl Iterator<Item = usize>,
         masks: impl Iterator<Item = (&'m u8, &'m u8)>,
     ) {
-        for ([r, g, b], (&mf, &mb)) in pixels.zip(masks) {
-            let bin = hist_index(r, g, b);
-            let m = u64::from(mf) | u64::from(mb) << 32;
-            let old = self.packed[bin];
-            self.packed[bin] = old + m;
-            if old == 0 && m != 0 && !self.visited[bin] {
-                self.visited[bin] = true;
-                // HIST_LEN = 2^15 bins: the index fits.
-                self.touched.push(bin as u32);
-            }
-        }
-    }
-
-    /// [`Counts::add`] of pixels given by their bins ([`bin_indices`]).
-    #[inline(always)]
-    fn add_bins<'m>(&mut self, bins: &[u32], masks: impl Iterator<Item = (&'m u8, &'m u8)>) {
-        for (&bin, (&mf, &mb)) in bins.iter().zip(masks) {
-            // Every bin is below HIST_LEN = 2^15; the mask only spares the bounds checks.
-            let bin = bin as usize & (HIST_LEN - 1);
+        for (bin, (&mf, &mb)) in bins.zip(masks) {
+            // The mask only spares the bounds checks (every bin is below HIST_LEN = 2^15).
+            let bin = bin & (HIST_LEN - 1);
             let m = u64::from(mf) | u64::from(mb) << 32;
             let old = self.packed[bin];
             self.packed[bin] = old + m;
