@@ -574,10 +574,30 @@ fn decay_untouched(hist: &mut [f32], visited: &[bool], rate: Option<f32>) {
     decay_untouched_body(hist, visited, rate);
 }
 
+/// [`decay_untouched_body`], skipping groups of eight bins that hold +0.0.
+///
+/// # Safety
+/// The CPU must support AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn decay_untouched_avx2(hist: &mut [f32], visited: &[bool], rate: Option<f32>) {
-    decay_untouched_body(hist, visited, rate);
+    use std::arch::x86_64::*;
+    if rate.is_none() {
+        return decay_untouched_body(hist, visited, rate);
+    }
+    assert_eq!(hist.len(), visited.len());
+    // A bin holding +0.0 decays to `keep·0 + lr·0 = +0.0`: groups of eight such bins (most of
+    // a histogram: colours never seen) are skipped with one test of their bits.
+    let mut hs = hist.chunks_exact_mut(8);
+    let mut vs = visited.chunks_exact(8);
+    for (h, v) in hs.by_ref().zip(vs.by_ref()) {
+        // SAFETY: the CPU supports AVX2 (this function's contract); `h` holds eight floats.
+        let bits = unsafe { _mm256_castps_si256(_mm256_loadu_ps(h.as_ptr())) };
+        if _mm256_testz_si256(bits, bits) == 0 {
+            decay_untouched_body(h, v, rate);
+        }
+    }
+    decay_untouched_body(hs.into_remainder(), vs.remainder(), rate);
 }
 
 #[inline(always)]
@@ -719,6 +739,41 @@ mod tests {
                 .map(|p| hist_index(p[0], p[1], p[2]) as u32)
                 .collect();
             assert_eq!(got, want, "{n} pixels");
+        }
+    }
+
+    #[test]
+    fn decay_skipping_zero_groups_equals_the_formula() {
+        // Groups of eight +0.0 bins (skipped by the AVX2 path), groups with one nonzero bin,
+        // a −0.0 among zeros (not skipped: it decays to +0.0), and a tail of five.
+        let n = 8 * 40 + 5;
+        let hist: Vec<f32> = (0..n)
+            .map(|i| match (i / 8) % 4 {
+                0 => 0.0,
+                1 if i % 8 == 3 => 0.25 + i as f32 * 1e-3,
+                2 if i % 8 == 6 => -0.0,
+                3 => 1.0 / (1 + i) as f32,
+                _ => 0.0,
+            })
+            .collect();
+        let visited: Vec<bool> = (0..n).map(|i| i % 7 == 2).collect();
+        for rate in [Some(0.04f32), Some(1.0), None] {
+            let mut ours = hist.clone();
+            decay_untouched(&mut ours, &visited, rate);
+            let expected: Vec<f32> = hist
+                .iter()
+                .zip(&visited)
+                .map(|(&h, &v)| match (v, rate) {
+                    (true, _) => h,
+                    (false, None) => 0.0,
+                    (false, Some(lr)) => {
+                        let lr = f64::from(lr);
+                        ((1.0 - lr) * f64::from(h) + lr * 0.0) as f32
+                    }
+                })
+                .collect();
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&ours), bits(&expected), "rate {rate:?}");
         }
     }
 
