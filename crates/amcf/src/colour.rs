@@ -208,43 +208,53 @@ impl ColourModel {
         rate: Option<f32>,
         resizer: &mut Resizer,
     ) {
-        let key = [bg_area, fg_area, target_sz, patch.size_hw()];
-        let slot = match self.mask_sets.iter().position(|m| m.key == Some(key)) {
-            Some(i) => i,
-            None => {
-                if self.mask_sets.iter().all(|m| m.key.is_none()) {
-                    // Every set at the patch size at once, so that no later geometry allocates.
-                    for m in &mut self.mask_sets {
-                        m.fg.reshape(patch.height, patch.width, 1);
-                        m.bg.reshape(patch.height, patch.width, 1);
-                    }
-                }
-                let i = self.next_set;
-                self.next_set = (i + 1) % MASK_SETS;
-                build_masks(
-                    &mut self.bg_mask_full,
-                    &mut self.fg_mask_full,
-                    bg_area,
-                    fg_area,
-                    target_sz,
-                );
-                let set = &mut self.mask_sets[i];
-                for (full, norm) in [
-                    (&self.fg_mask_full, &mut set.fg),
-                    (&self.bg_mask_full, &mut set.bg),
-                ] {
-                    norm.height = patch.height;
-                    norm.width = patch.width;
-                    resizer.resize_u8_auto(full, norm);
-                }
-                set.key = Some(key);
-                i
-            }
-        };
+        let slot = self.mask_set(patch.size_hw(), bg_area, fg_area, target_sz, resizer);
         // Taken out of `self` for the duration of the call (no allocation), then put back.
         let set = std::mem::take(&mut self.mask_sets[slot]);
         self.learn_from_masks(patch, &set.fg, &set.bg, rate);
         self.mask_sets[slot] = set;
+    }
+
+    /// The index of the mask set of this geometry: a kept one, or the oldest rebuilt for it
+    /// (masks at `bg_area` resolution, resized to the patch's `[h, w]` with the 'auto' rule).
+    fn mask_set(
+        &mut self,
+        [h, w]: [usize; 2],
+        bg_area: [usize; 2],
+        fg_area: [usize; 2],
+        target_sz: [usize; 2],
+        resizer: &mut Resizer,
+    ) -> usize {
+        let key = Some([bg_area, fg_area, target_sz, [h, w]]);
+        if let Some(i) = self.mask_sets.iter().position(|m| m.key == key) {
+            return i;
+        }
+        if self.mask_sets.iter().all(|m| m.key.is_none()) {
+            // Every set at the patch size at once, so that no later geometry allocates.
+            for m in &mut self.mask_sets {
+                m.fg.reshape(h, w, 1);
+                m.bg.reshape(h, w, 1);
+            }
+        }
+        let i = self.next_set;
+        self.next_set = (i + 1) % MASK_SETS;
+        build_masks(
+            &mut self.bg_mask_full,
+            &mut self.fg_mask_full,
+            bg_area,
+            fg_area,
+            target_sz,
+        );
+        let set = &mut self.mask_sets[i];
+        for (full, norm) in [
+            (&self.fg_mask_full, &mut set.fg),
+            (&self.bg_mask_full, &mut set.bg),
+        ] {
+            norm.reshape(h, w, 1);
+            resizer.resize_u8_auto(full, norm);
+        }
+        set.key = key;
+        i
     }
 
     /// Histogram update from masks already at patch resolution (§13): each new histogram is the
