@@ -20,9 +20,11 @@ from typing import Any, Tuple
 from ._amcf import (
     LongTermScore,
     LongTermSequenceScore,
+    MultiTracker,
     Score,
     Sequence,
     SequenceScore,
+    TargetTrack,
     Tracker,
     __version__,
     load_frame,
@@ -36,9 +38,11 @@ from ._amcf import (
 __all__ = [
     "LongTermScore",
     "LongTermSequenceScore",
+    "MultiTracker",
     "Score",
     "Sequence",
     "SequenceScore",
+    "TargetTrack",
     "Tracker",
     "TrackerAMCF",
     "TrackerAMCF_create",

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 import pathlib
-from typing import Any, Dict, Iterable, List, Optional, Sequence as _Seq, Tuple, Union
+from typing import Any, Dict, Iterable, Iterator, List, Optional, Sequence as _Seq, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -117,6 +117,59 @@ class Tracker:
     @property
     def initialized(self) -> bool:
         """Whether init() has succeeded."""
+
+class TargetTrack:
+    """One target's result of a frame: id, ok, bbox (x, y, w, h), confidence and state. It
+    unpacks as ``id, ok, bbox = t`` like the tuple of ``Tracker.update`` with the id in front."""
+
+    @property
+    def id(self) -> int: ...
+    @property
+    def ok(self) -> bool: ...
+    @property
+    def bbox(self) -> Tuple[float, float, float, float]: ...
+    @property
+    def confidence(self) -> float: ...
+    @property
+    def state(self) -> str: ...
+    def __iter__(self) -> Iterator[Any]: ...
+
+class MultiTracker:
+    """Several targets in one video, each followed by its own AMCF tracker.
+
+    preset, color, variant, min_confidence and params are those of ``Tracker`` and apply to
+    every target. threads: 0 uses one thread per core, 1 tracks in the calling thread, n > 1 a
+    pool of n threads. The boxes do not depend on it: each target's are those of a ``Tracker``
+    of its own.
+    """
+
+    def __init__(
+        self,
+        preset: str = "uav123",
+        color: str = "bgr",
+        *,
+        threads: int = 0,
+        variant: str = "full",
+        min_confidence: float = 0.0,
+        **params: Any,
+    ) -> None: ...
+    def add(self, frame: _Frame, bbox: _Box) -> int:
+        """Adds a target with ``bbox`` on ``frame`` and returns its id (ids count up from 1 and
+        are never reused)."""
+    def reinit(self, id: int, frame: _Frame, bbox: _Box) -> None:
+        """Starts target ``id`` again from ``bbox`` on ``frame``; ValueError for an unknown id."""
+    def remove(self, id: int) -> bool:
+        """Removes target ``id``; whether it was there."""
+    def update(self, frame: _Frame) -> List[TargetTrack]:
+        """Tracks every target into ``frame``: one TargetTrack per target, in the order they
+        were added."""
+    def bbox(self, id: int) -> Optional[Tuple[float, float, float, float]]:
+        """Target ``id``'s current box, or None for an unknown id."""
+    @property
+    def ids(self) -> List[int]: ...
+    @property
+    def color(self) -> str: ...
+    def __len__(self) -> int: ...
 
 class SequenceScore:
     """Scores of one sequence: precision and success curves and their headline figures.

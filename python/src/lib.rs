@@ -4,6 +4,7 @@
 
 mod eval;
 mod frame;
+mod multi;
 mod tracker;
 
 use amcf_eval::EvalError;
@@ -43,6 +44,8 @@ mod module {
         load_frame, read_results, score, score_all, score_sequence, write_results, PyLongTermScore,
         PyLongTermSequenceScore, PyScore, PySequence, PySequenceScore,
     };
+    #[pymodule_export]
+    use crate::multi::{PyMultiTracker, PyTargetTrack};
     #[pymodule_export]
     use crate::tracker::{_frame_is_borrowed, PyTracker};
 

@@ -176,7 +176,7 @@ params_table!(
 );
 
 /// Parameters from a preset, a Table I variant and keyword overrides, validated.
-fn build_params(
+pub(crate) fn build_params(
     preset: &str,
     variant: &str,
     kwargs: Option<&Bound<'_, PyDict>>,

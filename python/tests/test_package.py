@@ -59,7 +59,7 @@ def test_stubs_describe_the_compiled_module():
     assert funcs | set(classes) == runtime
     for name, members in classes.items():
         cls = getattr(amcf._amcf, name)
-        public = {m for m in vars(cls) if not m.startswith("_") or m in ("__len__",)}
+        public = {m for m in vars(cls) if not m.startswith("_") or m in ("__len__", "__iter__")}
         assert members - {"__init__"} == public, name
 
 

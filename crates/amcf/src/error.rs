@@ -39,6 +39,9 @@ pub enum Error {
         /// Why it is rejected.
         reason: String,
     },
+    /// A [`MultiTracker`](crate::MultiTracker) has no target of this identifier.
+    #[error("no target {0}: it was never added or has been removed")]
+    UnknownTarget(u64),
     /// `update` was called before `init`.
     #[error("the tracker is not initialised: call init(frame, box) first")]
     NotInitialised,

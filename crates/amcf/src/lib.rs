@@ -17,6 +17,7 @@ pub mod image;
 pub mod labels;
 pub mod memory;
 pub mod motion;
+pub mod multi;
 pub mod params;
 pub mod phash;
 pub mod redetect;
@@ -30,6 +31,7 @@ pub(crate) mod testdata;
 
 pub use error::{Error, Result};
 pub use image::{Frame, ImageBuf, PixelFormat};
+pub use multi::{MultiTracker, TargetId, TargetTrack};
 pub use params::{MemoryNumerator, Params, Preset, Variant};
 pub use reliability::TrackState;
 pub use tracker::{BBox, FrameInfo, Redetection, Track, Tracker};
