@@ -179,3 +179,119 @@ fn rendered_mp4_can_be_tracked_again() {
     let e = stderr(&o);
     assert!(e.contains("bad.mkv") && e.lines().count() == 1, "{e}");
 }
+
+/// The rows of a result file.
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+#[test]
+fn several_targets_give_the_files_of_separate_runs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let seq = sequence_folder(tmp.path());
+    let gt = read(&seq.join("groundtruth_rect.txt"));
+    let rows: Vec<&str> = gt.lines().collect();
+    // The target from the first tracked frame, a background patch, and the target again from
+    // frame 6 (on the --start 2 --stride 2 grid).
+    let (a, b, c) = (rows[1], "5,5,30,24", rows[5]);
+    let init = tmp.path().join("init.txt");
+    std::fs::write(&init, format!("# x,y,w,h[,frame]\n\n{b}\n{c},6\n")).unwrap();
+    let out = tmp.path().join("targets");
+    let gif = tmp.path().join("targets.gif");
+    let common = [
+        "--start",
+        "2",
+        "--stride",
+        "2",
+        "--preset",
+        "robust",
+        "--confidence",
+        "--state",
+    ];
+    let mut args = vec![
+        "track",
+        s(&seq),
+        "--init",
+        a,
+        "--init-file",
+        s(&init),
+        "-o",
+        s(&out),
+    ];
+    args.extend(["--render", s(&gif), "--threads", "2", "-q"]);
+    args.extend(common);
+    common::assert_success(&common::amcf(&args, tmp.path()));
+    for (id, init, start) in [(1, a, "2"), (2, b, "2"), (3, c, "6")] {
+        let mut one = vec!["track", s(&seq), "--init", init, "-q"];
+        one.extend(common);
+        one[3..7].copy_from_slice(&[init, "-q", "--start", start]);
+        let want = common::assert_success(&common::amcf(&one, tmp.path()));
+        assert_eq!(
+            read(&out.join(format!("target{id}.txt"))),
+            want,
+            "target {id}"
+        );
+    }
+    assert_eq!(
+        read(&out.join("targets.csv")),
+        format!("id,first_frame,rows,x,y,w,h\n1,2,12,{a}\n2,2,12,{b}\n3,6,10,{c}\n")
+    );
+    // Every tracked frame is rendered.
+    assert_eq!(gif_frames(&gif).2, 12);
+}
+
+#[test]
+fn several_targets_reject_what_they_cannot_do() {
+    let tmp = tempfile::tempdir().unwrap();
+    let seq = sequence_folder(tmp.path());
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "track",
+            s(&seq),
+            "--init",
+            "5,5,20,20",
+            "--init",
+            "40,40,20,20",
+        ];
+        args.extend(extra);
+        common::amcf(&args, tmp.path())
+    };
+    common::assert_clean_failure(&run(&[]), &["--output DIR"]);
+    let out = tmp.path().join("o");
+    common::assert_clean_failure(
+        &run(&["-o", s(&out), "--stride", "2", "--init-file", "nope.txt"]),
+        &["nope.txt"],
+    );
+    let bad = tmp.path().join("bad.txt");
+    for (text, needle) in [
+        (
+            "1,2,3\n",
+            "line 1: expected X,Y,W,H or X,Y,W,H,FRAME, got 3 fields",
+        ),
+        ("# only a comment\n", "holds no target"),
+        ("5,5,20,20,x\n", "not a frame number"),
+        ("5,5,20,20,0\n", "frame numbers start at 1"),
+        ("5,5,20,20,4\n", "frame 4, which is not tracked"),
+        ("5,5,20,20,99\n", "frame 99, which is not tracked"),
+    ] {
+        std::fs::write(&bad, text).unwrap();
+        let mut args = vec!["-o", s(&out), "--init-file", s(&bad), "-q"];
+        if text.ends_with(",4\n") {
+            args.extend(["--stride", "2"]);
+        }
+        if text.ends_with(",99\n") {
+            args.extend(["--end", "20"]);
+        }
+        common::assert_clean_failure(&run(&args), &[needle]);
+    }
+    // A start frame past the end of an open-ended selection.
+    std::fs::write(&bad, "5,5,20,20,30\n").unwrap();
+    common::assert_clean_failure(
+        &run(&["-o", s(&out), "--init-file", s(&bad), "-q"]),
+        &["no frame 30"],
+    );
+    common::assert_clean_failure(
+        &run(&["-o", s(&out), "--trace", "t.csv"]),
+        &["--trace follows one target"],
+    );
+}

@@ -8,6 +8,7 @@ mod eval;
 mod figures;
 mod score;
 mod tables;
+mod targets;
 mod track;
 
 use std::error::Error;

@@ -12,6 +12,7 @@ use amcf_eval::source::{Input, Prefetch};
 use amcf_eval::video::RenderThread;
 use clap::Args;
 
+use super::targets::{read_init_file, track_targets, MultiRun, TargetSpec};
 use super::{parse_box, progress, CliResult, TrackerOpts};
 
 /// `amcf track`.
@@ -21,9 +22,19 @@ pub struct TrackArgs {
     /// video file (MP4, MKV, AVI, ...; needs a build with `--features video`).
     input: PathBuf,
     /// Initial box X,Y,W,H in the 1-based OTB convention; default: the ground-truth box of the
-    /// first tracked frame.
+    /// first tracked frame. Given more than once, each box is a target of its own (all tracked
+    /// from the first tracked frame; one result file each in --output DIR).
     #[arg(long, value_parser = parse_box, allow_hyphen_values = true)]
-    init: Option<BBox>,
+    init: Vec<BBox>,
+    /// Several targets from a file: one per line, X,Y,W,H or X,Y,W,H,FRAME (1-based OTB box and
+    /// the frame it starts at; default the first tracked frame); `#` starts a comment line.
+    /// Writes DIR/target<ID>.txt per target (ids 1, 2, ... in file order, after any --init
+    /// boxes), rows from the target's first frame, and DIR/targets.csv.
+    #[arg(long, value_name = "FILE", conflicts_with = "trace")]
+    init_file: Option<PathBuf>,
+    /// Threads updating the targets in parallel when there are several (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
     /// Ground truth, one X,Y,W,H row per frame of the input (default: the sequence folder's
     /// groundtruth_rect.txt); drawn by --render and used for the initial box.
     #[arg(long)]
@@ -39,7 +50,8 @@ pub struct TrackArgs {
     stride: usize,
     #[command(flatten)]
     tracker: TrackerOpts,
-    /// Write the boxes to this file instead of standard output.
+    /// Write the boxes to this file instead of standard output (with several targets: the
+    /// folder of their files, required).
     #[arg(long, short)]
     output: Option<PathBuf>,
     /// Add the confidence as a fifth column.
@@ -76,13 +88,52 @@ pub fn track(a: TrackArgs) -> CliResult {
         Some(path) => Some(read_groundtruth(path)?),
         None => input.groundtruth.clone(),
     };
-    let init = match a.init {
-        Some(b) => b,
+    let render_fps = input.frame_rate.unwrap_or(RENDER_FPS) / a.stride as f64;
+    let mut targets: Vec<TargetSpec> = a
+        .init
+        .iter()
+        .map(|&bbox| TargetSpec { bbox, start: None })
+        .collect();
+    if let Some(path) = &a.init_file {
+        targets.extend(read_init_file(path)?);
+    }
+    if targets.len() > 1 || a.init_file.is_some() {
+        if a.trace.is_some() {
+            return Err("--trace follows one target: give one --init".into());
+        }
+        let Some(output) = &a.output else {
+            return Err(
+                "several targets write one file each: give the folder with --output DIR".into(),
+            );
+        };
+        let render = match &a.render {
+            Some(out) => Some(RenderThread::spawn(
+                out,
+                render_fps,
+                RenderThread::DEFAULT_CAPACITY,
+            )?),
+            None => None,
+        };
+        return track_targets(MultiRun {
+            input: &input,
+            sel,
+            params: a.tracker.params()?,
+            targets,
+            threads: a.threads,
+            output,
+            confidence: a.confidence,
+            state: a.state,
+            render,
+            prefetch: a.prefetch,
+            quiet: a.quiet,
+        });
+    }
+    let init = match targets.first() {
+        Some(t) => t.bbox,
         None => initial_box(&input, groundtruth.as_deref(), sel.start)?,
     };
     let hidden = a.quiet || (a.output.is_none() && a.render.is_none());
     let bar = progress(input.selected_count(sel).map(|n| n as u64), hidden);
-    let render_fps = input.frame_rate.unwrap_or(RENDER_FPS) / a.stride as f64;
     let mut render = match &a.render {
         Some(out) => Some(RenderThread::spawn(
             out,

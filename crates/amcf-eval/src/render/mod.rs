@@ -384,6 +384,70 @@ pub fn draw_overlay(img: &mut RgbFrame, overlay: &Overlay) {
     draw_label(img, x, y, &text, px, [255, 255, 255], [0, 0, 0]);
 }
 
+/// One target of a multi-target frame (module `amcf::multi`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TargetMark {
+    /// The target's identifier, drawn above its box.
+    pub id: u64,
+    /// Its box (OTB, 1-based).
+    pub track: [f64; 4],
+    /// Its confidence.
+    pub confidence: f64,
+    /// Its state: an uncertain box is drawn orange, a lost one gray (as in [`Overlay`]).
+    pub state: TrackState,
+}
+
+/// What is drawn on a frame with several targets: each box with its id (and its state when not
+/// tracking) in a label at the box's top-left corner, and `#N` in a corner of the frame.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct TargetsOverlay {
+    /// 1-based frame number shown as `#N`.
+    pub frame: usize,
+    /// The targets of this frame.
+    pub targets: Vec<TargetMark>,
+}
+
+/// Draws a [`TargetsOverlay`]; sizes follow the frame size as in [`draw_overlay`].
+pub fn draw_targets(img: &mut RgbFrame, overlay: &TargetsOverlay) {
+    let short = img.width.min(img.height) as f32;
+    let thickness = (short / 180.0).round().max(1.0) as u32;
+    let px = (short / 18.0).clamp(10.0, 40.0);
+    let small = (px * 0.7).max(10.0);
+    for t in &overlay.targets {
+        let colour = match t.state {
+            TrackState::Uncertain => UNCERTAIN_COLOUR,
+            TrackState::Lost => LOST_COLOUR,
+            TrackState::Tracking => TRACK_COLOUR,
+        };
+        draw_box(img, t.track, colour, thickness);
+        let mut text = t.id.to_string();
+        if t.state != TrackState::Tracking {
+            text.push(' ');
+            text.push_str(t.state.as_str());
+        }
+        let (_, th) = text_size(&text, small);
+        let pad = (small * 0.25).ceil() as i64;
+        let x = (t.track[0] - 1.0).round().max(0.0) as i64;
+        let above = (t.track[1] - 1.0).round() as i64 - th as i64 - 2 * pad;
+        let y = if above >= 0 {
+            above
+        } else {
+            (t.track[1] - 1.0).round().max(0.0) as i64
+        };
+        draw_label(img, x, y, &text, small, [255, 255, 255], colour);
+    }
+    let m = 4;
+    draw_label(
+        img,
+        m,
+        m,
+        &format!("#{}", overlay.frame),
+        px,
+        [255, 255, 255],
+        [0, 0, 0],
+    );
+}
+
 // ---------------------------------------------------------------------------------------------
 // Writers
 

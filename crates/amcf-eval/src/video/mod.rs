@@ -14,7 +14,9 @@ use amcf::PixelFormat;
 
 use crate::dataset::OwnedFrame;
 use crate::metrics::{EvalError, Result};
-use crate::render::{draw_overlay, GifOptions, GifWriter, Overlay, RgbFrame};
+use crate::render::{
+    draw_overlay, draw_targets, GifOptions, GifWriter, Overlay, RgbFrame, TargetsOverlay,
+};
 
 #[cfg(feature = "video")]
 pub use ffmpeg::{probe, VideoInfo, VideoSource, VideoWriter};
@@ -155,7 +157,28 @@ pub struct RenderThread {
 struct RenderJob {
     number: usize,
     frame: OwnedFrame,
-    overlay: Overlay,
+    drawing: Drawing,
+}
+
+/// What [`RenderThread`] draws on a frame: one tracker's overlay or several targets'.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Drawing {
+    /// One target with the ground truth ([`draw_overlay`]).
+    One(Overlay),
+    /// Several targets with their ids ([`draw_targets`]).
+    Targets(TargetsOverlay),
+}
+
+impl From<Overlay> for Drawing {
+    fn from(o: Overlay) -> Self {
+        Drawing::One(o)
+    }
+}
+
+impl From<TargetsOverlay> for Drawing {
+    fn from(o: TargetsOverlay) -> Self {
+        Drawing::Targets(o)
+    }
 }
 
 impl RenderThread {
@@ -172,7 +195,7 @@ impl RenderThread {
             .spawn(move || {
                 let mut sink: Option<FrameSink> = None;
                 for job in rx {
-                    let img = annotate(job.frame, &job.overlay);
+                    let img = annotate_with(job.frame, &job.drawing);
                     let s = match &mut sink {
                         Some(s) => s,
                         None => sink.insert(FrameSink::create(&out, img.width, img.height, fps)?),
@@ -192,12 +215,18 @@ impl RenderThread {
         })
     }
 
-    /// Queues frame `number` with its overlay; returns the thread's error if it has stopped.
-    pub fn push(&mut self, number: usize, frame: OwnedFrame, overlay: Overlay) -> Result<()> {
+    /// Queues frame `number` with what to draw on it; returns the thread's error if it has
+    /// stopped.
+    pub fn push(
+        &mut self,
+        number: usize,
+        frame: OwnedFrame,
+        drawing: impl Into<Drawing>,
+    ) -> Result<()> {
         let job = RenderJob {
             number,
             frame,
-            overlay,
+            drawing: drawing.into(),
         };
         let sent = self.tx.as_ref().is_some_and(|tx| tx.send(job).is_ok());
         if sent {
@@ -236,17 +265,32 @@ impl Drop for RenderThread {
 /// The frame as RGB (gray replicated) with the overlay drawn on it; RGB frames are drawn on in
 /// place without copying.
 pub fn annotate(frame: OwnedFrame, overlay: &Overlay) -> RgbFrame {
+    let mut img = rgb_of(frame);
+    draw_overlay(&mut img, overlay);
+    img
+}
+
+/// [`annotate`] with either kind of [`Drawing`].
+pub fn annotate_with(frame: OwnedFrame, drawing: &Drawing) -> RgbFrame {
+    let mut img = rgb_of(frame);
+    match drawing {
+        Drawing::One(o) => draw_overlay(&mut img, o),
+        Drawing::Targets(t) => draw_targets(&mut img, t),
+    }
+    img
+}
+
+/// The frame as RGB, RGB frames without a copy.
+fn rgb_of(frame: OwnedFrame) -> RgbFrame {
     let (w, h) = (frame.width(), frame.height());
-    let mut img = match frame.format() {
+    match frame.format() {
         PixelFormat::Rgb8 => RgbFrame {
             width: w,
             height: h,
             data: frame.into_data(),
         },
         _ => RgbFrame::from_frame(&frame.as_frame()),
-    };
-    draw_overlay(&mut img, overlay);
-    img
+    }
 }
 
 #[cfg(feature = "video")]
