@@ -212,6 +212,45 @@ fn eval_writes_results_json_and_plots() {
 }
 
 #[test]
+fn eval_selects_sequences_by_name_and_count() {
+    let t = tempfile::tempdir().unwrap();
+    for name in ["a", "b", "c"] {
+        synthetic_sequence(&t.path().join("data").join(name), 4, true);
+    }
+    let tracked = |extra: &[&str]| -> Vec<String> {
+        let res = t.path().join("res").join(extra.join("_").replace(',', "+"));
+        let mut args = vec!["eval", "data", "-q", "--results-dir", res.to_str().unwrap()];
+        args.extend(extra);
+        let o = amcf(&args, t.path());
+        assert!(o.status.success(), "{}", stderr(&o));
+        let mut names: Vec<String> = std::fs::read_dir(res.join("AMCF"))
+            .unwrap()
+            .filter_map(|e| e.unwrap().file_name().into_string().ok())
+            .filter_map(|n| n.strip_suffix(".txt").map(str::to_string))
+            .filter(|n| !n.contains('_'))
+            .collect();
+        names.sort();
+        names
+    };
+    assert_eq!(tracked(&[]), ["a", "b", "c"]);
+    assert_eq!(tracked(&["--sequences", "c,a"]), ["a", "c"]);
+    assert_eq!(
+        tracked(&["--sequences", "b", "--sequences", "c"]),
+        ["b", "c"]
+    );
+    assert_eq!(tracked(&["--limit", "2"]), ["a", "b"]);
+    assert_eq!(tracked(&["--sequences", "b,c", "--limit", "1"]), ["b"]);
+    assert_clean_failure(
+        &amcf(&["eval", "data", "--sequences", "a,zz", "-q"], t.path()),
+        &["no sequence \"zz\"", "it has: a, b, c"],
+    );
+    assert_clean_failure(
+        &amcf(&["eval", "data", "--limit", "0", "-q"], t.path()),
+        &["--limit"],
+    );
+}
+
+#[test]
 fn score_reproduces_a_published_figure() {
     let Some(shared) = amcf_testdata::shared_dir() else {
         return;

@@ -68,6 +68,12 @@ pub struct EvalArgs {
     /// attribute files (default: the benchmark's anno/att, or one beside the dataset).
     #[arg(long, value_name = "DIR", num_args = 0..=1)]
     attributes: Option<Option<PathBuf>>,
+    /// Track only these sequences (names as in the dataset, comma-separated; repeatable).
+    #[arg(long, value_delimiter = ',', value_name = "NAMES")]
+    sequences: Vec<String>,
+    /// Track only the first N sequences (natural order, after --sequences).
+    #[arg(long, value_name = "N")]
+    limit: Option<usize>,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
@@ -75,7 +81,29 @@ pub struct EvalArgs {
 
 pub fn eval(a: EvalArgs) -> CliResult {
     let suite = Suite::open(&a.dataset)?;
-    let entries = suite.trackable();
+    let mut entries = suite.trackable();
+    if !a.sequences.is_empty() {
+        if let Some(unknown) = a
+            .sequences
+            .iter()
+            .find(|n| !entries.iter().any(|e| &e.name == *n))
+        {
+            let known: Vec<&str> = entries.iter().map(|e| e.name.as_str()).collect();
+            return Err(format!(
+                "--sequences: {} has no sequence {unknown:?} with frames (it has: {})",
+                a.dataset.display(),
+                known.join(", ")
+            )
+            .into());
+        }
+        entries.retain(|e| a.sequences.contains(&e.name));
+    }
+    if let Some(n) = a.limit {
+        if n == 0 {
+            return Err("--limit must be at least 1".into());
+        }
+        entries.truncate(n);
+    }
     if entries.is_empty() {
         return Err(format!(
             "{} holds no sequence with frames to track",
