@@ -251,6 +251,71 @@ fn eval_selects_sequences_by_name_and_count() {
 }
 
 #[test]
+fn eval_resumes_from_the_runs_it_stored() {
+    let t = tempfile::tempdir().unwrap();
+    for name in ["a", "b"] {
+        synthetic_sequence(&t.path().join("data").join(name), 5, true);
+    }
+    let eval = |json: &str, extra: &[&str]| {
+        let mut args = vec!["eval", "data", "-q", "--results-dir", "res", "--json", json];
+        args.extend(extra);
+        let o = amcf(&args, t.path());
+        assert!(o.status.success(), "{}", stderr(&o));
+        std::fs::read_to_string(t.path().join(json)).unwrap()
+    };
+    let read = |p: &str| std::fs::read(t.path().join(p)).unwrap();
+    let first = eval("1.json", &[]);
+    let boxes = read("res/AMCF/a.txt");
+    let record = t.path().join("res/AMCF/.runs/a.json");
+    assert!(record.is_file() && t.path().join("res/AMCF/.runs/b.json").is_file());
+    // Nothing is tracked again: the report, FPS and frame times included, is the same.
+    let stamp = std::fs::metadata(&record).unwrap().modified().unwrap();
+    assert_eq!(eval("2.json", &["--resume"]), first);
+    assert_eq!(read("res/AMCF/a.txt"), boxes);
+    assert_eq!(
+        std::fs::metadata(&record).unwrap().modified().unwrap(),
+        stamp
+    );
+    // A missing run is tracked; other parameters are never mixed with a stored run.
+    std::fs::remove_file(t.path().join("res/AMCF/.runs/b.json")).unwrap();
+    let third = eval("3.json", &["--resume"]);
+    assert!(t.path().join("res/AMCF/.runs/b.json").is_file());
+    let auc = |j: &str| -> Vec<f64> {
+        let v: serde_json::Value = serde_json::from_str(j).unwrap();
+        v["sequences"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| s["auc"].as_f64().unwrap())
+            .collect()
+    };
+    assert_eq!(auc(&third), auc(&first));
+    eval("4.json", &["--resume", "--preset", "robust"]);
+    let robust = std::fs::read_to_string(&record).unwrap();
+    assert!(
+        robust.contains("redetect: true"),
+        "the robust run replaced the stored one"
+    );
+    std::fs::write(&record, "{ not json").unwrap();
+    assert_clean_failure(
+        &amcf(
+            &[
+                "eval",
+                "data",
+                "-q",
+                "--results-dir",
+                "res",
+                "--resume",
+                "--preset",
+                "robust",
+            ],
+            t.path(),
+        ),
+        &["a.json", "not a run record", "delete it"],
+    );
+}
+
+#[test]
 fn score_reproduces_a_published_figure() {
     let Some(shared) = amcf_testdata::shared_dir() else {
         return;

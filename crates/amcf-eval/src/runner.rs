@@ -5,6 +5,7 @@
 //! decoding and tracking; with a prefetch depth of 0 they are decoded in turn on the tracking
 //! thread.
 
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use amcf::{FrameInfo, Params, TrackState, Tracker};
@@ -112,6 +113,161 @@ impl FrameTimes {
                 0.0
             },
         }
+    }
+}
+
+/// A [`Run`] as stored on disk (`<results>/<name>/.runs/<seq>.json`, [`run_record_path`]), so
+/// that an evaluation can be resumed or assembled from runs made elsewhere (one per machine of
+/// a cluster): boxes, confidences and states exactly (JSON numbers read back to the same `f64`),
+/// and the times that the FPS and frame-time figures are computed from.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RunRecord {
+    /// The sequence.
+    pub sequence: String,
+    /// The tracker's parameters (their `Debug` text): a record is reused only for the same.
+    pub params: String,
+    /// 1-based source frame number of each row.
+    pub frames: Vec<usize>,
+    /// One `[x, y, w, h]` per frame, 1-based OTB convention.
+    pub boxes: Vec<[f64; 4]>,
+    /// One confidence per frame.
+    pub confidence: Vec<f64>,
+    /// One state per frame (`tracking`, `uncertain`, `lost`).
+    pub state: Vec<String>,
+    /// Whether each frame searched beyond the window (re-detection).
+    pub redetection: Vec<bool>,
+    /// Each frame's `init` / `update` time, nanoseconds.
+    pub frame_times_ns: Vec<u64>,
+    /// Time in `init` and `update`, nanoseconds.
+    pub tracking_time_ns: u64,
+    /// Wall time of the run, decoding included, nanoseconds.
+    pub total_time_ns: u64,
+}
+
+/// Where [`RunRecord`]s of tracker `name` are kept under a results folder.
+pub fn run_record_path(results_dir: &Path, name: &str, sequence: &str) -> PathBuf {
+    results_dir
+        .join(name)
+        .join(".runs")
+        .join(format!("{sequence}.json"))
+}
+
+/// The text a [`RunRecord`] keeps of the parameters.
+pub fn params_text(params: &Params) -> String {
+    format!("{params:?}")
+}
+
+fn nanos(d: Duration) -> u64 {
+    u64::try_from(d.as_nanos()).unwrap_or(u64::MAX)
+}
+
+impl RunRecord {
+    /// The record of `run` over `sequence` with `params`.
+    pub fn of(sequence: &str, params: &Params, run: &Run) -> Self {
+        RunRecord {
+            sequence: sequence.to_string(),
+            params: params_text(params),
+            frames: run.frames.clone(),
+            boxes: run.boxes.iter().map(BBox::to_array).collect(),
+            confidence: run.confidence.clone(),
+            state: run.state.iter().map(|s| s.as_str().to_string()).collect(),
+            redetection: run.info.iter().map(|i| i.redetection.is_some()).collect(),
+            frame_times_ns: run.frame_times.iter().copied().map(nanos).collect(),
+            tracking_time_ns: nanos(run.tracking_time),
+            total_time_ns: nanos(run.total_time),
+        }
+    }
+
+    /// The run again. Its `info` holds only what the evaluation reads back (which frames
+    /// re-detected; a placeholder [`amcf::Redetection`] marks them), not the full traces.
+    pub fn to_run(&self, path: &Path) -> Result<Run> {
+        let n = self.boxes.len();
+        let bad = |reason: String| EvalError::MalformedRecord {
+            path: path.to_path_buf(),
+            reason,
+        };
+        for (what, len) in [
+            ("frames", self.frames.len()),
+            ("confidence", self.confidence.len()),
+            ("state", self.state.len()),
+            ("redetection", self.redetection.len()),
+            ("frame_times_ns", self.frame_times_ns.len()),
+        ] {
+            if len != n {
+                return Err(bad(format!("{len} {what} values for {n} boxes")));
+            }
+        }
+        let state = self
+            .state
+            .iter()
+            .map(|s| match s.as_str() {
+                "tracking" => Ok(TrackState::Tracking),
+                "uncertain" => Ok(TrackState::Uncertain),
+                "lost" => Ok(TrackState::Lost),
+                other => Err(bad(format!("unknown state `{other}`"))),
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let marker = amcf::Redetection {
+            windows: 0,
+            centre: [f64::NAN; 2],
+            score: f32::NAN,
+            first_frame_score: f32::NAN,
+            colour_score: f32::NAN,
+            accepted: false,
+        };
+        Ok(Run {
+            frames: self.frames.clone(),
+            boxes: self
+                .boxes
+                .iter()
+                .map(|b| BBox::new(b[0], b[1], b[2], b[3]))
+                .collect(),
+            confidence: self.confidence.clone(),
+            state,
+            info: self
+                .redetection
+                .iter()
+                .map(|&r| FrameInfo {
+                    redetection: r.then_some(marker),
+                    ..FrameInfo::default()
+                })
+                .collect(),
+            tracking_time: Duration::from_nanos(self.tracking_time_ns),
+            frame_times: self
+                .frame_times_ns
+                .iter()
+                .copied()
+                .map(Duration::from_nanos)
+                .collect(),
+            total_time: Duration::from_nanos(self.total_time_ns),
+        })
+    }
+
+    /// Writes the record (atomically: beside it, then renamed), creating its folder.
+    pub fn write(&self, path: &Path) -> Result<()> {
+        let io = |source| EvalError::Io {
+            path: path.to_path_buf(),
+            source,
+        };
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir).map_err(io)?;
+        }
+        let text = serde_json::to_string(self).map_err(|e| io(std::io::Error::other(e)))?;
+        let tmp = path.with_extension(format!("json.tmp{}", std::process::id()));
+        std::fs::write(&tmp, text).map_err(io)?;
+        std::fs::rename(&tmp, path).map_err(io)
+    }
+
+    /// Reads a record written by [`RunRecord::write`].
+    pub fn read(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|source| EvalError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        serde_json::from_str(&text).map_err(|e| EvalError::MalformedRecord {
+            path: path.to_path_buf(),
+            reason: e.to_string(),
+        })
     }
 }
 

@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
+use amcf::Params;
 use amcf_eval::attributes::AttributeTable;
 use amcf_eval::evaluate::{
     attribute_scores, protocol_name, score_result, score_results_dir, AttributeRows, Entry,
@@ -16,7 +17,7 @@ use amcf_eval::longterm::{
 };
 use amcf_eval::metrics::{aggregate, Protocol, SequenceScore};
 use amcf_eval::results::{write_tracker_results, FpsLen, FpsLenTable, FPS_LEN_FILE};
-use amcf_eval::runner::{track_sequence, FrameTimes, Run};
+use amcf_eval::runner::{params_text, run_record_path, track_sequence, FrameTimes, Run, RunRecord};
 use amcf_eval::source::{Decoding, Prefetch};
 use clap::Args;
 
@@ -74,6 +75,10 @@ pub struct EvalArgs {
     /// Track only the first N sequences (natural order, after --sequences).
     #[arg(long, value_name = "N")]
     limit: Option<usize>,
+    /// Reuse the runs of an earlier `eval` with the same name and parameters (kept in
+    /// `<results-dir>/<name>/.runs/`): only the sequences without one are tracked.
+    #[arg(long)]
+    resume: bool,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
@@ -129,14 +134,29 @@ pub fn eval(a: EvalArgs) -> CliResult {
                 let Some(seq) = entry.sequence.as_ref() else {
                     continue;
                 };
-                let init = entry.annotation.first().copied();
-                let decoding = if a.preload {
-                    Decoding::First
-                } else {
-                    Decoding::from_prefetch(a.prefetch)
-                };
-                let r = track_sequence(seq, &params, init, decoding, |_| bar.inc(1))
-                    .map_err(|e| e.to_string());
+                let record = run_record_path(&a.results_dir, &a.name, &entry.name);
+                let r = match resumed(a.resume, &record, &params) {
+                    Ok(Some(run)) => {
+                        bar.inc(run.boxes.len() as u64);
+                        Ok(run)
+                    }
+                    Ok(None) => {
+                        let init = entry.annotation.first().copied();
+                        let decoding = if a.preload {
+                            Decoding::First
+                        } else {
+                            Decoding::from_prefetch(a.prefetch)
+                        };
+                        track_sequence(seq, &params, init, decoding, |_| bar.inc(1)).and_then(
+                            |run| {
+                                RunRecord::of(&entry.name, &params, &run).write(&record)?;
+                                Ok(run)
+                            },
+                        )
+                    }
+                    Err(e) => Err(e),
+                }
+                .map_err(|e| e.to_string());
                 if let Ok(mut v) = runs.lock() {
                     v[i] = Some(r);
                 }
@@ -201,6 +221,22 @@ pub fn eval(a: EvalArgs) -> CliResult {
         eprintln!("results written to {}", out_dir.display());
     }
     Ok(())
+}
+
+/// With `--resume`, the run stored at `record` if it was made with `params`.
+fn resumed(
+    resume: bool,
+    record: &Path,
+    params: &Params,
+) -> amcf_eval::metrics::Result<Option<Run>> {
+    if !resume || !record.is_file() {
+        return Ok(None);
+    }
+    let r = RunRecord::read(record)?;
+    if r.params != params_text(params) {
+        return Ok(None);
+    }
+    r.to_run(record).map(Some)
 }
 
 /// One line on the time of an `update` over all tracked frames, and of the re-detection frames.

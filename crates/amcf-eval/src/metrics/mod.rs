@@ -115,6 +115,14 @@ pub enum EvalError {
         /// The tracker's error.
         source: amcf::Error,
     },
+    /// A stored run (`.runs/<seq>.json`) cannot be read back.
+    #[error("{}: not a run record ({reason}); delete it to track the sequence again", path.display())]
+    MalformedRecord {
+        /// The record.
+        path: std::path::PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
     /// A sequence has neither ground truth nor an initial box.
     #[error("sequence `{sequence}` has no ground truth, so there is no initial box: give one with --init X,Y,W,H")]
     NoInitialBox {
