@@ -27,11 +27,15 @@ const SEQUENCES: [(&str, &str); 3] = [
     ("UAV123_10fps", "wakeboard7"),
 ];
 
-/// The files of `<results>/AMCF/` (`<seq>.txt` and `<seq>_confidence.value`), by name.
+/// The files of `<results>/AMCF/` (`<seq>.txt` and `<seq>_confidence.value`), by name; the
+/// stored runs in `.runs/` hold times and are left out.
 fn result_files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
     let mut m = BTreeMap::new();
     for entry in std::fs::read_dir(dir.join("AMCF")).expect("results folder") {
         let p = entry.unwrap().path();
+        if p.is_dir() {
+            continue;
+        }
         m.insert(
             p.file_name().unwrap().to_string_lossy().into_owned(),
             std::fs::read(&p).unwrap(),

@@ -8,7 +8,8 @@
 //! ```
 //! Target k starts from the first ground-truth box moved by a fixed offset (inside the frame),
 //! so every target is a real patch of the video of the target's size. Each configuration runs
-//! `--rounds` times and the fastest round is kept.
+//! `--rounds` times and the fastest round is kept. The cost of a target-frame with N targets is
+//! compared with that of the same N targets tracked one at a time (targets differ in cost).
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -31,23 +32,23 @@ fn target_box(first: BBox, k: usize, w: usize, h: usize) -> BBox {
     BBox::new(x.max(0.0), y.max(0.0), first.width, first.height)
 }
 
-/// Seconds to track `targets` targets over `frames` on `threads` threads (fastest of `rounds`).
+/// Seconds to track the targets `ks` over `frames` on `threads` threads (fastest of `rounds`).
 fn time(
     frames: &[OwnedFrame],
     first: BBox,
     params: &Params,
-    targets: usize,
+    ks: std::ops::Range<usize>,
     threads: usize,
     rounds: usize,
 ) -> f64 {
     let (w, h) = (frames[0].width(), frames[0].height());
     let mut best = f64::INFINITY;
-    let mut out = Vec::with_capacity(targets);
+    let mut out = Vec::with_capacity(ks.len());
     for _ in 0..rounds {
         let mut multi = MultiTracker::new(params.clone())
             .and_then(|m| m.with_threads(threads))
             .expect("multi-tracker");
-        for k in 0..targets {
+        for k in ks.clone() {
             multi
                 .add(&frames[0].as_frame(), target_box(first, k, w, h))
                 .expect("target");
@@ -89,21 +90,25 @@ fn main() {
         first.height,
         preset
     );
-    println!("| targets | 1 thread (target-frames/s) | 2 threads (target-frames/s) | 2 threads / 1 | ms per target-frame, 1 thread | vs 1 target |");
-    println!("|---:|---:|---:|---:|---:|---:|");
-    let mut one_target_ms = None;
+    // Each target alone: the targets differ (another patch of the video, another size of
+    // search area after the scale changes), so N targets are compared with the same N alone.
+    let alone: Vec<f64> = (0..16)
+        .map(|k| time(&frames, first, &params, k..k + 1, 1, rounds))
+        .collect();
+    println!("| targets | 1 thread (target-frames/s) | 2 threads (target-frames/s) | 2 threads / 1 | ms per target-frame, 1 thread | the same targets alone | vs alone |");
+    println!("|---:|---:|---:|---:|---:|---:|---:|");
     for targets in [1, 2, 4, 8, 16] {
-        let t1 = time(&frames, first, &params, targets, 1, rounds);
-        let t2 = time(&frames, first, &params, targets, 2, rounds);
+        let t1 = time(&frames, first, &params, 0..targets, 1, rounds);
+        let t2 = time(&frames, first, &params, 0..targets, 2, rounds);
         let work = targets as f64 * updates;
         let ms = 1e3 * t1 / work;
-        let base = *one_target_ms.get_or_insert(ms);
+        let alone_ms = 1e3 * alone[..targets].iter().sum::<f64>() / work;
         println!(
-            "| {targets} | {:.0} | {:.0} | {:.2}× | {ms:.2} | {:+.1}% |",
+            "| {targets} | {:.0} | {:.0} | {:.2}× | {ms:.2} | {alone_ms:.2} | {:+.1}% |",
             work / t1,
             work / t2,
             t1 / t2,
-            100.0 * (ms / base - 1.0)
+            100.0 * (ms / alone_ms - 1.0)
         );
     }
 }

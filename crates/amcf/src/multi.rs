@@ -207,6 +207,8 @@ impl MultiTracker {
         let targets = &mut self.targets;
         let step = |t: &mut Target| t.last = Some(t.tracker.update(frame));
         match &self.pool {
+            // One target gains nothing from a pool but its dispatch cost.
+            _ if targets.len() < 2 => targets.iter_mut().for_each(step),
             Some(None) => targets.iter_mut().for_each(step),
             Some(Some(pool)) => pool.install(|| par_each(targets, &step)),
             None => par_each(targets, &step),

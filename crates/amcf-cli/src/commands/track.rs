@@ -28,7 +28,7 @@ pub struct TrackArgs {
     init: Vec<BBox>,
     /// Several targets from a file: one per line, X,Y,W,H or X,Y,W,H,FRAME (1-based OTB box and
     /// the frame it starts at; default the first tracked frame); `#` starts a comment line.
-    /// Writes DIR/target<ID>.txt per target (ids 1, 2, ... in file order, after any --init
+    /// Writes DIR/targetN.txt for target N (ids 1, 2, ... in file order, after any --init
     /// boxes), rows from the target's first frame, and DIR/targets.csv.
     #[arg(long, value_name = "FILE", conflicts_with = "trace")]
     init_file: Option<PathBuf>,

@@ -10,7 +10,9 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use ab_glyph::{Font, FontRef, ScaleFont};
-use amcf::TrackState;
+use amcf::{PixelFormat, TrackState};
+
+use crate::dataset::OwnedFrame;
 
 /// An RGB colour.
 pub type Colour = [u8; 3];
@@ -446,6 +448,58 @@ pub fn draw_targets(img: &mut RgbFrame, overlay: &TargetsOverlay) {
         [255, 255, 255],
         [0, 0, 0],
     );
+}
+
+/// What [`RenderThread`](crate::video::RenderThread) draws on a frame: one tracker's overlay or several targets'.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Drawing {
+    /// One target with the ground truth ([`draw_overlay`]).
+    One(Overlay),
+    /// Several targets with their ids ([`draw_targets`]).
+    Targets(TargetsOverlay),
+}
+
+impl From<Overlay> for Drawing {
+    fn from(o: Overlay) -> Self {
+        Drawing::One(o)
+    }
+}
+
+impl From<TargetsOverlay> for Drawing {
+    fn from(o: TargetsOverlay) -> Self {
+        Drawing::Targets(o)
+    }
+}
+
+/// The frame as RGB (gray replicated) with the overlay drawn on it; RGB frames are drawn on in
+/// place without copying.
+pub fn annotate(frame: OwnedFrame, overlay: &Overlay) -> RgbFrame {
+    let mut img = rgb_of(frame);
+    draw_overlay(&mut img, overlay);
+    img
+}
+
+/// [`annotate`] with either kind of [`Drawing`].
+pub fn annotate_with(frame: OwnedFrame, drawing: &Drawing) -> RgbFrame {
+    let mut img = rgb_of(frame);
+    match drawing {
+        Drawing::One(o) => draw_overlay(&mut img, o),
+        Drawing::Targets(t) => draw_targets(&mut img, t),
+    }
+    img
+}
+
+/// The frame as RGB, RGB frames without a copy.
+fn rgb_of(frame: OwnedFrame) -> RgbFrame {
+    let (w, h) = (frame.width(), frame.height());
+    match frame.format() {
+        PixelFormat::Rgb8 => RgbFrame {
+            width: w,
+            height: h,
+            data: frame.into_data(),
+        },
+        _ => RgbFrame::from_frame(&frame.as_frame()),
+    }
 }
 
 // ---------------------------------------------------------------------------------------------

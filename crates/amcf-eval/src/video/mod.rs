@@ -10,13 +10,10 @@ use std::path::{Path, PathBuf};
 use std::sync::mpsc::SyncSender;
 use std::thread::JoinHandle;
 
-use amcf::PixelFormat;
-
 use crate::dataset::OwnedFrame;
 use crate::metrics::{EvalError, Result};
-use crate::render::{
-    draw_overlay, draw_targets, GifOptions, GifWriter, Overlay, RgbFrame, TargetsOverlay,
-};
+pub use crate::render::{annotate, annotate_with, Drawing};
+use crate::render::{GifOptions, GifWriter, RgbFrame};
 
 #[cfg(feature = "video")]
 pub use ffmpeg::{probe, VideoInfo, VideoSource, VideoWriter};
@@ -160,27 +157,6 @@ struct RenderJob {
     drawing: Drawing,
 }
 
-/// What [`RenderThread`] draws on a frame: one tracker's overlay or several targets'.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Drawing {
-    /// One target with the ground truth ([`draw_overlay`]).
-    One(Overlay),
-    /// Several targets with their ids ([`draw_targets`]).
-    Targets(TargetsOverlay),
-}
-
-impl From<Overlay> for Drawing {
-    fn from(o: Overlay) -> Self {
-        Drawing::One(o)
-    }
-}
-
-impl From<TargetsOverlay> for Drawing {
-    fn from(o: TargetsOverlay) -> Self {
-        Drawing::Targets(o)
-    }
-}
-
 impl RenderThread {
     /// Frames queued for rendering before [`RenderThread::push`] waits.
     pub const DEFAULT_CAPACITY: usize = 3;
@@ -259,37 +235,6 @@ impl Drop for RenderThread {
     fn drop(&mut self) {
         // Completes what was queued (e.g. when tracking failed part way).
         let _ = self.join();
-    }
-}
-
-/// The frame as RGB (gray replicated) with the overlay drawn on it; RGB frames are drawn on in
-/// place without copying.
-pub fn annotate(frame: OwnedFrame, overlay: &Overlay) -> RgbFrame {
-    let mut img = rgb_of(frame);
-    draw_overlay(&mut img, overlay);
-    img
-}
-
-/// [`annotate`] with either kind of [`Drawing`].
-pub fn annotate_with(frame: OwnedFrame, drawing: &Drawing) -> RgbFrame {
-    let mut img = rgb_of(frame);
-    match drawing {
-        Drawing::One(o) => draw_overlay(&mut img, o),
-        Drawing::Targets(t) => draw_targets(&mut img, t),
-    }
-    img
-}
-
-/// The frame as RGB, RGB frames without a copy.
-fn rgb_of(frame: OwnedFrame) -> RgbFrame {
-    let (w, h) = (frame.width(), frame.height());
-    match frame.format() {
-        PixelFormat::Rgb8 => RgbFrame {
-            width: w,
-            height: h,
-            data: frame.into_data(),
-        },
-        _ => RgbFrame::from_frame(&frame.as_frame()),
     }
 }
 

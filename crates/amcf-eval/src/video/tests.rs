@@ -2,6 +2,10 @@
 
 use super::*;
 
+use amcf::PixelFormat;
+
+use crate::render::Overlay;
+
 use amcf_testdata::TestDir;
 
 /// A 64x48 frame with a moving bright square.
