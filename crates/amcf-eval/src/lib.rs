@@ -6,6 +6,7 @@ pub mod evaluate;
 pub mod frames;
 pub mod longterm;
 pub mod metrics;
+pub mod pipeline;
 pub mod plots;
 pub mod render;
 pub mod results;

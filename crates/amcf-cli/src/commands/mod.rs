@@ -113,13 +113,16 @@ fn create_dir(dir: &Path) -> CliResult {
 }
 
 fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> CliResult {
-    let text = serde_json::to_string_pretty(value)?;
+    write_text(path, &(serde_json::to_string_pretty(value)? + "\n"))
+}
+
+/// Writes `text` to `path`, creating its folder.
+fn write_text(path: &Path, text: &str) -> CliResult {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)
             .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     }
-    std::fs::write(path, text + "\n")
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     Ok(())
 }
 

@@ -115,6 +115,16 @@ pub enum EvalError {
         /// The tracker's error.
         source: amcf::Error,
     },
+    /// A sequence asked for is not among a dataset's sequences with frames.
+    #[error("--sequences: {} has no sequence {name:?} with frames (it has: {})", root.display(), known.join(", "))]
+    NotSelectable {
+        /// The dataset.
+        root: PathBuf,
+        /// The name asked for.
+        name: String,
+        /// The sequences it has.
+        known: Vec<String>,
+    },
     /// A stored run (`.runs/<seq>.json`) cannot be read back.
     #[error("{}: not a run record ({reason}); delete it to track the sequence again", path.display())]
     MalformedRecord {
