@@ -27,11 +27,13 @@ from ._amcf import (
     TargetTrack,
     Tracker,
     __version__,
+    evaluate,
     load_frame,
     read_results,
     score,
     score_all,
     score_sequence,
+    track_run,
     write_results,
 )
 
@@ -47,11 +49,13 @@ __all__ = [
     "TrackerAMCF",
     "TrackerAMCF_create",
     "__version__",
+    "evaluate",
     "load_frame",
     "read_results",
     "score",
     "score_all",
     "score_sequence",
+    "track_run",
     "write_results",
 ]
 

@@ -401,6 +401,50 @@ def score_all(
     Score (or LongTermScore with protocol="vot-lt"), in natural order. Folders with no result
     for an annotated sequence are left out. attributes: as for score()."""
 
+def evaluate(
+    dataset: _Path,
+    *,
+    preset: str = "uav123",
+    variant: str = "full",
+    name: str = "AMCF",
+    results_dir: _Path = "amcf-results",
+    protocol: str = "otb-matlab",
+    compare: _Seq[str] = (),
+    jobs: int = 1,
+    sequences: _Seq[str] = (),
+    limit: Optional[int] = None,
+    resume: bool = False,
+    json: Optional[_Path] = None,
+    attributes: _Attributes = None,
+    **params: Any,
+) -> Dict[str, Any]:
+    """Tracks and scores the sequences of `dataset` as `amcf eval` does and returns its JSON
+    report as a dict: results in `results_dir/name/<seq>.txt` (with `<seq>_confidence.value`,
+    the stored runs in `.runs/` and `fps_len.json`), the report also written to `json` if given.
+
+    preset, variant and params choose the tracker as for Tracker; protocol is "otb-matlab",
+    "got10k" or "vot-lt"; compare names trackers of the benchmark's results/ (or folders);
+    sequences and limit select (all, in natural order, by default); jobs tracks that many
+    sequences at once; resume reuses the stored runs made with the same parameters (a resumed
+    or a distributed evaluation reports exactly what one uninterrupted run would); attributes
+    as for score(). The GIL is released while it runs."""
+
+def track_run(
+    dataset: _Path,
+    sequence: str,
+    *,
+    preset: str = "uav123",
+    variant: str = "full",
+    name: str = "AMCF",
+    results_dir: _Path = "amcf-results",
+    resume: bool = False,
+    **params: Any,
+) -> int:
+    """Tracks one sequence of `dataset` as evaluate() does and stores its run in
+    `results_dir/name/.runs/<sequence>.json` (the task of a worker of a distributed evaluation;
+    evaluate(..., resume=True) then gathers the runs). With resume, a stored run made with the
+    same parameters is kept. Returns the number of frames. The GIL is released while it runs."""
+
 def score_sequence(
     boxes: _Boxes,
     groundtruth: _Boxes,

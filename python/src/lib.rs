@@ -41,8 +41,9 @@ mod module {
 
     #[pymodule_export]
     use crate::eval::{
-        load_frame, read_results, score, score_all, score_sequence, write_results, PyLongTermScore,
-        PyLongTermSequenceScore, PyScore, PySequence, PySequenceScore,
+        evaluate, load_frame, read_results, score, score_all, score_sequence, track_run,
+        write_results, PyLongTermScore, PyLongTermSequenceScore, PyScore, PySequence,
+        PySequenceScore,
     };
     #[pymodule_export]
     use crate::multi::{PyMultiTracker, PyTargetTrack};

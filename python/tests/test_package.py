@@ -73,9 +73,11 @@ def test_stub_parameters_match_the_runtime():
     kwonly = [a.arg for a in init.args.kwonlyargs]
     assert kwonly == ["variant", "min_confidence", *amcf.Tracker().params]
     for fname in ("load_frame", "read_results", "write_results", "score", "score_all",
-                  "score_sequence"):
+                  "score_sequence", "evaluate", "track_run"):
         stub = next(n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == fname)
         names = [a.arg for a in stub.args.args + stub.args.kwonlyargs]
+        if stub.args.kwarg:
+            names.append(stub.args.kwarg.arg)
         sig = inspect.signature(getattr(amcf, fname))
         assert names == list(sig.parameters), fname
 

@@ -481,6 +481,68 @@ mod tests {
     use crate::synthetic::SyntheticSequence;
     use amcf::{PixelFormat, Preset};
 
+    #[test]
+    fn a_stored_run_reads_back_bit_for_bit() {
+        // Values whose shortest decimal text a fast float parser can get one ulp wrong.
+        let hard = [
+            0.1 + 0.2,
+            1.0 / 3.0,
+            2.225_073_858_507_201e-308,
+            0.752_675_331_644_754_6,
+        ];
+        let mut info = vec![FrameInfo::default(); 4];
+        info[2].redetection = Some(amcf::Redetection {
+            windows: 9,
+            centre: [1.0, 2.0],
+            score: 0.3,
+            first_frame_score: 0.2,
+            colour_score: 0.1,
+            accepted: false,
+        });
+        let run = Run {
+            frames: vec![1, 2, 3, 4],
+            boxes: hard
+                .iter()
+                .map(|&v| BBox::new(v, 2.0 * v, 10.0 + v, 5.5))
+                .collect(),
+            confidence: hard.to_vec(),
+            state: vec![
+                TrackState::Tracking,
+                TrackState::Uncertain,
+                TrackState::Lost,
+                TrackState::Tracking,
+            ],
+            info,
+            tracking_time: Duration::from_nanos(123_456_789),
+            frame_times: [5, 6, 7, 8].map(Duration::from_micros).to_vec(),
+            total_time: Duration::from_nanos(987_654_321),
+        };
+        let params = Params::preset(Preset::Robust);
+        let dir = amcf_testdata::TestDir::new("run-record");
+        let path = run_record_path(&dir, "AMCF", "seq");
+        RunRecord::of("seq", &params, &run).write(&path).unwrap();
+        let back = RunRecord::read(&path).unwrap().to_run(&path).unwrap();
+        assert_eq!(back.boxes, run.boxes);
+        for (a, b) in back.confidence.iter().zip(&run.confidence) {
+            assert_eq!(a.to_bits(), b.to_bits());
+        }
+        assert_eq!(back.state, run.state);
+        assert_eq!(
+            (back.frames.clone(), back.frame_times.clone()),
+            (run.frames.clone(), run.frame_times.clone())
+        );
+        assert_eq!(
+            (back.tracking_time, back.total_time),
+            (run.tracking_time, run.total_time)
+        );
+        assert_eq!(FrameTimes::of([&back]), FrameTimes::of([&run]));
+        assert_eq!(RunRecord::read(&path).unwrap().params, params_text(&params));
+        // A damaged record is a clear error.
+        std::fs::write(&path, r#"{"sequence":"seq"}"#).unwrap();
+        let e = RunRecord::read(&path).unwrap_err().to_string();
+        assert!(e.contains("not a run record"), "{e}");
+    }
+
     /// The synthetic sequence written as a sequence folder of PNGs.
     fn synthetic_folder(tag: &str) -> (std::path::PathBuf, SyntheticSequence) {
         let seq = SyntheticSequence::generate(3, 24, 160, 120);

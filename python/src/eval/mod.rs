@@ -4,13 +4,14 @@
 //! converted on read/write.
 //!
 //! `files.rs` holds frames, sequence folders and result files, `ope.rs` and `long_term.rs` the
-//! scores of the two kinds of protocol, `attributes.rs` their per-attribute figures; this file
-//! scores result folders.
+//! scores of the two kinds of protocol, `attributes.rs` their per-attribute figures, `run.rs`
+//! the evaluation that tracks; this file scores result folders.
 
 mod attributes;
 mod files;
 mod long_term;
 mod ope;
+mod run;
 
 use std::path::{Path, PathBuf};
 
@@ -30,6 +31,7 @@ use long_term::into_long_term;
 pub(crate) use long_term::{PyLongTermScore, PyLongTermSequenceScore};
 use ope::into_score;
 pub(crate) use ope::{score_sequence, PyScore, PySequenceScore};
+pub(crate) use run::{evaluate, track_run};
 
 fn scoring(s: &str) -> PyResult<Scoring> {
     parse_scoring(s).ok_or_else(|| {
