@@ -401,6 +401,12 @@ def score_all(
     Score (or LongTermScore with protocol="vot-lt"), in natural order. Folders with no result
     for an annotated sequence are left out. attributes: as for score()."""
 
+def dataset_sequences(
+    dataset: _Path, *, sequences: _Seq[str] = (), limit: Optional[int] = None
+) -> List[str]:
+    """The names of the sequences evaluate() would track in `dataset` (those with frames,
+    natural order), selected by `sequences` and `limit` as it selects them."""
+
 def evaluate(
     dataset: _Path,
     *,
@@ -444,6 +450,18 @@ def track_run(
     `results_dir/name/.runs/<sequence>.json` (the task of a worker of a distributed evaluation;
     evaluate(..., resume=True) then gathers the runs). With resume, a stored run made with the
     same parameters is kept. Returns the number of frames. The GIL is released while it runs."""
+
+def stored_run(
+    sequence: str,
+    *,
+    preset: str = "uav123",
+    variant: str = "full",
+    name: str = "AMCF",
+    results_dir: _Path = "amcf-results",
+    **params: Any,
+) -> Optional[int]:
+    """The frames of the run of `sequence` stored by track_run() or evaluate() with these
+    parameters, or None when there is none (a distributed evaluation skips such tasks)."""
 
 def score_sequence(
     boxes: _Boxes,

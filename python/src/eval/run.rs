@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use amcf_eval::evaluate::{Entry, Suite};
 use amcf_eval::pipeline::{report, select, track_entries, track_entry, write_runs, EvalConfig};
-use amcf_eval::runner::Run;
+use amcf_eval::runner::{params_text, run_record_path, Run, RunRecord};
 use amcf_eval::source::Decoding;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -168,6 +168,50 @@ pub(crate) fn track_run(
         let entries = select(&suite, std::slice::from_ref(&sequence), None)?;
         let run = track_entry(&cfg, entries[0], &|_| {})?;
         Ok(run.boxes.len())
+    })
+    .map_err(eval_err)
+}
+
+/// The frames of the run of `sequence` stored by track_run() or evaluate() with these
+/// parameters, or None when there is none (a distributed evaluation skips such tasks).
+#[pyfunction]
+#[pyo3(signature = (sequence, *, preset = "uav123", variant = "full", name = "AMCF", results_dir = PathBuf::from("amcf-results"), **params))]
+pub(crate) fn stored_run(
+    sequence: &str,
+    preset: &str,
+    variant: &str,
+    name: &str,
+    results_dir: PathBuf,
+    params: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Option<usize>> {
+    let p = build_params(preset, variant, params)?;
+    let path = run_record_path(&results_dir, name, sequence);
+    if !path.is_file() {
+        return Ok(None);
+    }
+    let record = RunRecord::read(&path).map_err(eval_err)?;
+    Ok((record.params == params_text(&p)).then_some(record.boxes.len()))
+}
+
+/// The names of the sequences evaluate() would track in `dataset` (those with frames, natural
+/// order), selected by `sequences` and `limit` as it selects them.
+#[pyfunction]
+#[pyo3(signature = (dataset, *, sequences = Vec::new(), limit = None))]
+pub(crate) fn dataset_sequences(
+    py: Python<'_>,
+    dataset: PathBuf,
+    sequences: Vec<String>,
+    limit: Option<usize>,
+) -> PyResult<Vec<String>> {
+    if limit == Some(0) {
+        return Err(PyValueError::new_err("limit must be at least 1"));
+    }
+    py.detach(|| {
+        let suite = Suite::open(&dataset)?;
+        Ok(select(&suite, &sequences, limit)?
+            .into_iter()
+            .map(|e| e.name.clone())
+            .collect())
     })
     .map_err(eval_err)
 }
