@@ -96,7 +96,7 @@ impl PyMultiTracker {
                 "min_confidence must be a finite number",
             ));
         }
-        let params = build_params(preset, variant, params)?;
+        let params = build_params("MultiTracker", preset, variant, params)?;
         let multi = MultiTracker::new(params)
             .and_then(|m| m.with_threads(threads))
             .map_err(tracker_err)?;

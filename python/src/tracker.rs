@@ -175,8 +175,10 @@ params_table!(
     redetect_step,
 );
 
-/// Parameters from a preset, a Table I variant and keyword overrides, validated.
+/// Parameters from a preset, a Table I variant and keyword overrides, validated; `caller`
+/// names the function for the message about an unknown keyword.
 pub(crate) fn build_params(
+    caller: &str,
     preset: &str,
     variant: &str,
     kwargs: Option<&Bound<'_, PyDict>>,
@@ -189,7 +191,7 @@ pub(crate) fn build_params(
             let name: String = k.extract()?;
             if !set_param(&mut p, &name, &v)? {
                 return Err(PyTypeError::new_err(format!(
-                    "Tracker() got an unexpected keyword argument {name:?}; the tracker \
+                    "{caller}() got an unexpected keyword argument {name:?}; the tracker \
                      parameters are: {}",
                     PARAM_NAMES.join(", ")
                 )));
@@ -289,7 +291,7 @@ impl PyTracker {
                 "min_confidence must be a finite number",
             ));
         }
-        let params = build_params(preset, variant, params)?;
+        let params = build_params("Tracker", preset, variant, params)?;
         let tracker = Tracker::new(params).map_err(tracker_err)?;
         Ok(PyTracker {
             tracker,

@@ -74,7 +74,7 @@ def test_bad_arguments_are_clear_errors(tmp_path, otb):
         amcf.evaluate(otb, limit=0, results_dir=tmp_path)
     with pytest.raises(ValueError, match="protocol"):
         amcf.evaluate(otb, protocol="nope", results_dir=tmp_path)
-    with pytest.raises(TypeError, match="unexpected keyword"):
+    with pytest.raises(TypeError, match=r"track_run\(\) got an unexpected keyword"):
         amcf.track_run(otb, "Couple", no_such_parameter=1, results_dir=tmp_path)
     with pytest.raises(FileNotFoundError):
         amcf.evaluate(tmp_path / "missing", results_dir=tmp_path)

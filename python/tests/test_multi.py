@@ -64,7 +64,7 @@ def test_ids_removal_and_errors():
         multi.update(np.zeros((50, 60, 3), np.uint8))
     with pytest.raises(ValueError, match="invalid box"):
         multi.add(frames[1], (1000, 1000, 10, 10))
-    with pytest.raises(TypeError):
+    with pytest.raises(TypeError, match=r"MultiTracker\(\) got an unexpected keyword"):
         amcf.MultiTracker(no_such_parameter=1)
     with pytest.raises(ValueError):
         amcf.MultiTracker(preset="nope")

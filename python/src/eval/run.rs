@@ -19,6 +19,7 @@ use crate::tracker::build_params;
 /// The evaluation's configuration from the keyword arguments both functions take.
 #[allow(clippy::too_many_arguments)]
 fn config(
+    caller: &str,
     preset: &str,
     variant: &str,
     name: &str,
@@ -29,7 +30,7 @@ fn config(
     resume: bool,
     params: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<EvalConfig> {
-    let p = build_params(preset, variant, params)?;
+    let p = build_params(caller, preset, variant, params)?;
     Ok(EvalConfig {
         params: p,
         preset: preset
@@ -81,6 +82,7 @@ pub(crate) fn evaluate(
     params: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Py<PyAny>> {
     let cfg = config(
+        "evaluate",
         preset,
         variant,
         name,
@@ -153,6 +155,7 @@ pub(crate) fn track_run(
     params: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<usize> {
     let cfg = config(
+        "track_run",
         preset,
         variant,
         name,
@@ -184,7 +187,7 @@ pub(crate) fn stored_run(
     results_dir: PathBuf,
     params: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Option<usize>> {
-    let p = build_params(preset, variant, params)?;
+    let p = build_params("stored_run", preset, variant, params)?;
     let path = run_record_path(&results_dir, name, sequence);
     if !path.is_file() {
         return Ok(None);
