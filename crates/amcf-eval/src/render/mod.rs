@@ -359,8 +359,26 @@ pub fn draw_overlay(img: &mut RgbFrame, overlay: &Overlay) {
         text.push_str("  ");
         text.push_str(s.as_str());
     }
+    let boxes: Vec<[f64; 4]> = [overlay.truth, overlay.track]
+        .into_iter()
+        .flatten()
+        .collect();
+    let (x, y) = free_corner(img, &text, px, &boxes, thickness);
+    draw_label(img, x, y, &text, px, [255, 255, 255], [0, 0, 0]);
+}
+
+/// The top-left point of the first frame corner (top-left, top-right, bottom-left,
+/// bottom-right) where a label of `text` at `px` hides none of the OTB `boxes` drawn
+/// `thickness` wide; the top-left corner when every one does.
+fn free_corner(
+    img: &RgbFrame,
+    text: &str,
+    px: f32,
+    boxes: &[[f64; 4]],
+    thickness: u32,
+) -> (i64, i64) {
     let pad = (px * 0.25).ceil() as i64;
-    let (tw, th) = text_size(&text, px);
+    let (tw, th) = text_size(text, px);
     let (bw, bh) = (tw as i64 + 2 * pad, th as i64 + 2 * pad);
     let (w, h) = (img.width as i64, img.height as i64);
     let m = 4;
@@ -372,18 +390,17 @@ pub fn draw_overlay(img: &mut RgbFrame, overlay: &Overlay) {
     ];
     let t = thickness as f64;
     let hides = |&(x, y): &(i64, i64)| {
-        [overlay.truth, overlay.track].iter().flatten().any(|b| {
+        boxes.iter().any(|b| {
             let (bx0, by0) = (b[0] - 1.0 - t, b[1] - 1.0 - t);
             let (bx1, by1) = (bx0 + b[2] + 2.0 * t, by0 + b[3] + 2.0 * t);
             (x as f64) < bx1 && bx0 < (x + bw) as f64 && (y as f64) < by1 && by0 < (y + bh) as f64
         })
     };
-    let (x, y) = corners
+    corners
         .iter()
         .copied()
         .find(|c| !hides(c))
-        .unwrap_or(corners[0]);
-    draw_label(img, x, y, &text, px, [255, 255, 255], [0, 0, 0]);
+        .unwrap_or(corners[0])
 }
 
 /// One target of a multi-target frame (module `amcf::multi`).
@@ -400,7 +417,8 @@ pub struct TargetMark {
 }
 
 /// What is drawn on a frame with several targets: each box with its id (and its state when not
-/// tracking) in a label at the box's top-left corner, and `#N` in a corner of the frame.
+/// tracking) in a label on the box's top-left corner, and `#N` in the first corner of the frame
+/// that hides no box.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct TargetsOverlay {
     /// 1-based frame number shown as `#N`.
@@ -438,16 +456,10 @@ pub fn draw_targets(img: &mut RgbFrame, overlay: &TargetsOverlay) {
         };
         draw_label(img, x, y, &text, small, [255, 255, 255], colour);
     }
-    let m = 4;
-    draw_label(
-        img,
-        m,
-        m,
-        &format!("#{}", overlay.frame),
-        px,
-        [255, 255, 255],
-        [0, 0, 0],
-    );
+    let text = format!("#{}", overlay.frame);
+    let boxes: Vec<[f64; 4]> = overlay.targets.iter().map(|t| t.track).collect();
+    let (x, y) = free_corner(img, &text, px, &boxes, thickness);
+    draw_label(img, x, y, &text, px, [255, 255, 255], [0, 0, 0]);
 }
 
 /// What [`RenderThread`](crate::video::RenderThread) draws on a frame: one tracker's overlay or several targets'.

@@ -105,6 +105,56 @@ fn overlay_label_avoids_the_boxes() {
     assert!(img.pixel(2, 2) == Some(TRUTH_COLOUR), "box drawn");
 }
 
+#[test]
+fn targets_are_drawn_in_their_state_colours_with_their_ids() {
+    let mut img = RgbFrame::new(200, 150);
+    let mark = |id, x: f64, state| TargetMark {
+        id,
+        track: [x, 60.0, 30.0, 40.0],
+        confidence: 0.5,
+        state,
+    };
+    let o = TargetsOverlay {
+        frame: 7,
+        // The first target sits in the top-left corner: the frame label moves away from it.
+        targets: vec![
+            TargetMark {
+                track: [3.0, 3.0, 40.0, 30.0],
+                ..mark(1, 0.0, TrackState::Tracking)
+            },
+            mark(2, 80.0, TrackState::Uncertain),
+            mark(3, 150.0, TrackState::Lost),
+        ],
+    };
+    draw_targets(&mut img, &o);
+    assert!(is(&img, 2, 20, TRACK_COLOUR), "tracking box");
+    assert!(is(&img, 79, 80, UNCERTAIN_COLOUR), "uncertain box");
+    assert!(is(&img, 149, 80, LOST_COLOUR), "lost box");
+    // Each label sits on its box's top edge: its background is the box's colour at 80 % over the
+    // black frame, its text white.
+    let near = |p: Option<Colour>, c: Colour| {
+        p.is_some_and(|p| (0..3).all(|k| (p[k] as f32 - 0.8 * c[k] as f32).abs() <= 1.0))
+    };
+    for (x0, colour) in [(79, UNCERTAIN_COLOUR), (149, LOST_COLOUR)] {
+        let region = || (x0..x0 + 25).flat_map(|x| (40..59).map(move |y| (x, y)));
+        assert!(
+            region().any(|(x, y)| near(img.pixel(x, y), colour)),
+            "label of box at {x0}"
+        );
+        assert!(
+            region().any(|(x, y)| is(&img, x, y, [255; 3])),
+            "text of box at {x0}"
+        );
+    }
+    // "#7" is drawn top-right, not over the first box.
+    let white_top_right = (150..200).any(|x| (0..30).any(|y| is(&img, x, y, [255; 3])));
+    assert!(white_top_right, "frame label in the top-right corner");
+    assert!(
+        (10..40).all(|x| !is(&img, x, 15, [255; 3])),
+        "nothing over the first box"
+    );
+}
+
 fn decode_png(path: &Path) -> RgbFrame {
     let bytes = std::fs::read(path).expect("PNG written");
     assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
