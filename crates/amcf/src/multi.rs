@@ -8,7 +8,7 @@
 use crate::error::{Error, Result};
 use crate::image::Frame;
 use crate::params::Params;
-use crate::tracker::{BBox, Track, Tracker};
+use crate::tracker::{check_same_size, BBox, Track, Tracker};
 
 /// The identifier of one target of a [`MultiTracker`]: unique for the tracker's lifetime, never
 /// reused after [`MultiTracker::remove`]. Identifiers count up from 1 in the order targets are
@@ -206,12 +206,11 @@ impl MultiTracker {
         self.check_size(frame)?;
         let targets = &mut self.targets;
         let step = |t: &mut Target| t.last = Some(t.tracker.update(frame));
-        match &self.pool {
-            // One target gains nothing from a pool but its dispatch cost.
-            _ if targets.len() < 2 => targets.iter_mut().for_each(step),
-            Some(None) => targets.iter_mut().for_each(step),
-            Some(Some(pool)) => pool.install(|| par_each(targets, &step)),
-            None => par_each(targets, &step),
+        match (&self.pool, targets.len()) {
+            (Some(Some(pool)), 2..) => pool.install(|| par_each(targets, &step)),
+            (None, 2..) => par_each(targets, &step),
+            // One thread, or one target, which gains nothing from a pool but its dispatch cost.
+            _ => targets.iter_mut().for_each(step),
         }
         for t in targets.iter_mut() {
             match t.last.take() {
@@ -225,18 +224,8 @@ impl MultiTracker {
 
     /// Every target's frame has the size of `frame` (a new target, or an update).
     fn check_size(&self, frame: &Frame) -> Result<()> {
-        let Some([h, w]) = self.image_hw else {
-            return Ok(());
-        };
-        if frame.width() != w || frame.height() != h {
-            return Err(Error::FrameSizeChanged {
-                expected_width: w,
-                expected_height: h,
-                width: frame.width(),
-                height: frame.height(),
-            });
-        }
-        Ok(())
+        self.image_hw
+            .map_or(Ok(()), |hw| check_same_size(hw, frame))
     }
 }
 

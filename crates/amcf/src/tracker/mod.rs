@@ -210,15 +210,7 @@ impl Tracker {
     /// Tracks the object into the next frame.
     pub fn update(&mut self, frame: &Frame) -> Result<Track> {
         let state = self.state.as_mut().ok_or(Error::NotInitialised)?;
-        let [h, w] = state.image_hw;
-        if frame.width() != w || frame.height() != h {
-            return Err(Error::FrameSizeChanged {
-                expected_width: w,
-                expected_height: h,
-                width: frame.width(),
-                height: frame.height(),
-            });
-        }
+        check_same_size(state.image_hw, frame)?;
         let p = &self.params;
         state.info.redetection = None;
         let before = state.pose();
@@ -292,6 +284,19 @@ impl Tracker {
         state.last_box = track.bbox;
         Ok(track)
     }
+}
+
+/// A frame of the `[height, width]` the tracker was initialised on.
+pub(crate) fn check_same_size([h, w]: [usize; 2], frame: &Frame) -> Result<()> {
+    if frame.width() != w || frame.height() != h {
+        return Err(Error::FrameSizeChanged {
+            expected_width: w,
+            expected_height: h,
+            width: frame.width(),
+            height: frame.height(),
+        });
+    }
+    Ok(())
 }
 
 fn check_frame(frame: &Frame) -> Result<()> {
