@@ -53,9 +53,6 @@ class Config:
         parts += [f"{k}={v}" for k, v in sorted(self.params.items())]
         return "_".join(parts)
 
-    def __hash__(self) -> int:  # params is a dict
-        return hash((self.preset, self.variant, tuple(sorted(self.params.items()))))
-
 
 def configurations(
     presets: Sequence[str],

@@ -1,13 +1,13 @@
 //! `amcf.MultiTracker`: several targets in one video, each with its own tracker, updated in
 //! parallel with the GIL released; the frame is read (or converted) once for all of them.
 
-use amcf::{BBox, MultiTracker, TargetId, TrackState};
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use amcf::{BBox, MultiTracker, TargetId};
+use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::frame::{frame_from_array, readonly_u8, Color};
-use crate::tracker::{build_params, extract_quad};
+use crate::tracker::{build_params, extract_quad, frame_options, is_ok};
 use crate::tracker_err;
 
 /// One target's result of a frame: id, ok, bbox (x, y, w, h), confidence and state. It unpacks
@@ -78,6 +78,24 @@ fn borrow<'py>(slf: &Bound<'py, PyMultiTracker>) -> PyResult<PyRefMut<'py, PyMul
     })
 }
 
+/// `f(multi, frame, box)` with the GIL released, on the frame and box as Python passes them.
+fn with_frame_and_box<T: Send>(
+    slf: &Bound<'_, PyMultiTracker>,
+    frame: &Bound<'_, PyAny>,
+    bbox: &Bound<'_, PyAny>,
+    f: impl FnOnce(&mut MultiTracker, &amcf::Frame, BBox) -> amcf::Result<T> + Send,
+) -> PyResult<T> {
+    let py = slf.py();
+    let [x, y, w, h] = extract_quad(bbox, "box")?;
+    let arr = readonly_u8(frame)?;
+    let mut guard = borrow(slf)?;
+    let this = &mut *guard;
+    let view = frame_from_array(&arr, this.color, &mut this.scratch)?;
+    let multi = &mut this.multi;
+    py.detach(|| f(multi, &view, BBox::new(x, y, w, h)))
+        .map_err(tracker_err)
+}
+
 #[pymethods]
 impl PyMultiTracker {
     #[new]
@@ -90,12 +108,7 @@ impl PyMultiTracker {
         min_confidence: f64,
         params: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let color = Color::parse(color)?;
-        if !min_confidence.is_finite() {
-            return Err(PyValueError::new_err(
-                "min_confidence must be a finite number",
-            ));
-        }
+        let color = frame_options(color, min_confidence)?;
         let params = build_params("MultiTracker", preset, variant, params)?;
         let multi = MultiTracker::new(params)
             .and_then(|m| m.with_threads(threads))
@@ -116,17 +129,7 @@ impl PyMultiTracker {
         frame: &Bound<'_, PyAny>,
         bbox: &Bound<'_, PyAny>,
     ) -> PyResult<u64> {
-        let py = slf.py();
-        let [x, y, w, h] = extract_quad(bbox, "box")?;
-        let arr = readonly_u8(frame)?;
-        let mut guard = borrow(slf)?;
-        let this = &mut *guard;
-        let view = frame_from_array(&arr, this.color, &mut this.scratch)?;
-        let multi = &mut this.multi;
-        let id = py
-            .detach(|| multi.add(&view, BBox::new(x, y, w, h)))
-            .map_err(tracker_err)?;
-        Ok(id.0)
+        with_frame_and_box(slf, frame, bbox, |multi, view, b| multi.add(view, b)).map(|id| id.0)
     }
 
     /// Starts target `id` again from `bbox` on `frame` (a correction). Raises ValueError for an
@@ -137,15 +140,9 @@ impl PyMultiTracker {
         frame: &Bound<'_, PyAny>,
         bbox: &Bound<'_, PyAny>,
     ) -> PyResult<()> {
-        let py = slf.py();
-        let [x, y, w, h] = extract_quad(bbox, "box")?;
-        let arr = readonly_u8(frame)?;
-        let mut guard = borrow(slf)?;
-        let this = &mut *guard;
-        let view = frame_from_array(&arr, this.color, &mut this.scratch)?;
-        let multi = &mut this.multi;
-        py.detach(|| multi.reinit(TargetId(id), &view, BBox::new(x, y, w, h)))
-            .map_err(tracker_err)
+        with_frame_and_box(slf, frame, bbox, |multi, view, b| {
+            multi.reinit(TargetId(id), view, b)
+        })
     }
 
     /// Removes target `id`; whether it was there.
@@ -171,8 +168,7 @@ impl PyMultiTracker {
                 let b = t.track.bbox;
                 PyTargetTrack {
                     id: t.id.0,
-                    ok: t.track.state != TrackState::Lost
-                        && f64::from(t.track.confidence) >= this.min_confidence,
+                    ok: is_ok(&t.track, this.min_confidence),
                     bbox: (b.x, b.y, b.width, b.height),
                     confidence: f64::from(t.track.confidence),
                     state: t.track.state.as_str(),

@@ -202,6 +202,21 @@ pub(crate) fn build_params(
     Ok(p)
 }
 
+/// The `color` and `min_confidence` arguments of the tracker classes, checked.
+pub(crate) fn frame_options(color: &str, min_confidence: f64) -> PyResult<Color> {
+    if !min_confidence.is_finite() {
+        return Err(PyValueError::new_err(
+            "min_confidence must be a finite number",
+        ));
+    }
+    Color::parse(color)
+}
+
+/// The `ok` of an update: not lost, and at least `min_confidence`.
+pub(crate) fn is_ok(track: &amcf::Track, min_confidence: f64) -> bool {
+    track.state != amcf::TrackState::Lost && f64::from(track.confidence) >= min_confidence
+}
+
 /// The four numbers of a box-like object (tuple, list or array of 4 numbers); `what` names it.
 pub(crate) fn extract_quad(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<[f64; 4]> {
     if obj.is_instance_of::<PyString>() {
@@ -285,12 +300,7 @@ impl PyTracker {
         min_confidence: f64,
         params: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let color = Color::parse(color)?;
-        if !min_confidence.is_finite() {
-            return Err(PyValueError::new_err(
-                "min_confidence must be a finite number",
-            ));
-        }
+        let color = frame_options(color, min_confidence)?;
         let params = build_params("Tracker", preset, variant, params)?;
         let tracker = Tracker::new(params).map_err(tracker_err)?;
         Ok(PyTracker {
@@ -347,9 +357,10 @@ impl PyTracker {
         this.confidence = Some(track.confidence);
         this.state = Some(track.state);
         let b = track.bbox;
-        let ok = track.state != amcf::TrackState::Lost
-            && f64::from(track.confidence) >= this.min_confidence;
-        Ok((ok, (b.x, b.y, b.width, b.height)))
+        Ok((
+            is_ok(&track, this.min_confidence),
+            (b.x, b.y, b.width, b.height),
+        ))
     }
 
     /// Confidence of the last frame in [0, 1] (1.0 right after init, None before it): the peak

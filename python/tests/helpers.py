@@ -47,3 +47,20 @@ def moving_square(
         f[y : y + 16, x : x + 20] = target
         frames.append(f)
     return frames, (x0, y0, 20, 16)
+
+
+TIMES = ("fps", "fps_end_to_end", "frame_time", "jobs")
+
+
+def without_times(report):
+    """An `amcf eval` report without what depends on the machine's speed and the job count."""
+    if isinstance(report, dict):
+        return {k: without_times(v) for k, v in report.items() if k not in TIMES}
+    if isinstance(report, list):
+        return [without_times(v) for v in report]
+    return report
+
+
+def result_files(folder: Path):
+    """The files of a results folder (not its stored runs), by name."""
+    return {p.name: p.read_bytes() for p in sorted(folder.iterdir()) if p.is_file()}

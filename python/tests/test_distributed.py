@@ -16,7 +16,7 @@ import pytest
 
 import amcf
 import amcf.distributed
-from helpers import IN_CI, require, shared_dir
+from helpers import IN_CI, require, result_files, shared_dir, without_times
 
 ADDRESS = os.environ.get("AMCF_RAY_ADDRESS")
 pytestmark = pytest.mark.skipif(
@@ -24,19 +24,6 @@ pytestmark = pytest.mark.skipif(
     reason="needs a Ray cluster: run under python/tests/ray_cluster.sh (sets AMCF_RAY_ADDRESS)",
 )
 PRESETS = ("uavdt", "robust")
-TIMES = ("fps", "fps_end_to_end", "frame_time", "jobs")
-
-
-def without_times(report):
-    if isinstance(report, dict):
-        return {k: without_times(v) for k, v in report.items() if k not in TIMES}
-    if isinstance(report, list):
-        return [without_times(v) for v in report]
-    return report
-
-
-def files(folder):
-    return {p.name: p.read_bytes() for p in sorted(folder.iterdir()) if p.is_file()}
 
 
 @pytest.fixture(scope="module")
@@ -73,7 +60,7 @@ def test_a_cluster_run_equals_local_amcf_eval_and_resumes(ray_cluster, otb, loca
                                         json_dir=tmp_path / "json", progress=False)
     assert sorted(reports) == ["AMCF_robust", "AMCF_uavdt"]
     for name, report in reports.items():
-        assert files(tmp_path / "res" / name) == files(local / name), name
+        assert result_files(tmp_path / "res" / name) == result_files(local / name), name
         want = json.loads((local / f"{name}.json").read_text())
         assert without_times(report) == without_times(want), name
         assert json.loads((tmp_path / "json" / f"{name}.json").read_text()) == report
@@ -111,7 +98,7 @@ def test_a_killed_worker_loses_nothing(ray_cluster, otb, local, tmp_path):
                                         prefix="AMCF_uavdt", progress=False, pid_dir=pids)
     killer.join()
     assert killed, "no worker was killed"
-    assert files(tmp_path / "res" / "AMCF_uavdt") == files(local / "AMCF_uavdt")
+    assert result_files(tmp_path / "res" / "AMCF_uavdt") == result_files(local / "AMCF_uavdt")
     want = json.loads((local / "AMCF_uavdt.json").read_text())
     assert without_times(reports["AMCF_uavdt"]) == without_times(want)
 

@@ -9,22 +9,7 @@ import subprocess
 import pytest
 
 import amcf
-from helpers import require, shared_dir
-
-TIMES = ("fps", "fps_end_to_end", "frame_time")
-
-
-def without_times(report):
-    """The report without the figures that depend on the machine's speed."""
-    if isinstance(report, dict):
-        return {k: without_times(v) for k, v in report.items() if k not in TIMES}
-    if isinstance(report, list):
-        return [without_times(v) for v in report]
-    return report
-
-
-def result_files(folder):
-    return {p.name: p.read_bytes() for p in sorted(folder.iterdir()) if p.is_file()}
+from helpers import require, result_files, shared_dir, without_times
 
 
 @pytest.fixture(scope="module")
@@ -43,7 +28,7 @@ def test_evaluate_writes_what_amcf_eval_writes(cli, tmp_path, otb):
     assert result_files(tmp_path / "py" / "AMCF") == result_files(tmp_path / "cli" / "AMCF")
     assert report == json.loads((tmp_path / "py.json").read_text())
     cli_report = json.loads((tmp_path / "cli.json").read_text())
-    assert without_times(report) | {"jobs": 1} == without_times(cli_report)
+    assert without_times(report) == without_times(cli_report)
     assert report["preset"] == "robust" and [s["name"] for s in report["sequences"]] == [
         "Couple", "Dog1"]
 

@@ -76,9 +76,9 @@ pub fn select<'a>(
     Ok(entries)
 }
 
-/// With [`EvalConfig::resume`], the run stored at `record` if it was made with `params`.
-fn stored_run(resume: bool, record: &Path, params: &Params) -> Result<Option<Run>> {
-    if !resume || !record.is_file() {
+/// The run stored at `record` if there is one made with `params`.
+pub fn stored_run(record: &Path, params: &Params) -> Result<Option<Run>> {
+    if !record.is_file() {
         return Ok(None);
     }
     let r = RunRecord::read(record)?;
@@ -96,7 +96,12 @@ pub fn track_entry(
     on_frame: &(dyn Fn(u64) + Sync),
 ) -> Result<Run> {
     let record = run_record_path(&cfg.results_dir, &cfg.name, &entry.name);
-    if let Some(run) = stored_run(cfg.resume, &record, &cfg.params)? {
+    let stored = if cfg.resume {
+        stored_run(&record, &cfg.params)?
+    } else {
+        None
+    };
+    if let Some(run) = stored {
         on_frame(run.boxes.len() as u64);
         return Ok(run);
     }

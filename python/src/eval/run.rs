@@ -4,8 +4,10 @@
 use std::path::PathBuf;
 
 use amcf_eval::evaluate::{Entry, Suite};
-use amcf_eval::pipeline::{report, select, track_entries, track_entry, write_runs, EvalConfig};
-use amcf_eval::runner::{params_text, run_record_path, Run, RunRecord};
+use amcf_eval::pipeline::{
+    self, report, select, track_entries, track_entry, write_runs, EvalConfig,
+};
+use amcf_eval::runner::{run_record_path, Run};
 use amcf_eval::source::Decoding;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -188,12 +190,9 @@ pub(crate) fn stored_run(
     params: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Option<usize>> {
     let p = build_params("stored_run", preset, variant, params)?;
-    let path = run_record_path(&results_dir, name, sequence);
-    if !path.is_file() {
-        return Ok(None);
-    }
-    let record = RunRecord::read(&path).map_err(eval_err)?;
-    Ok((record.params == params_text(&p)).then_some(record.boxes.len()))
+    let run = pipeline::stored_run(&run_record_path(&results_dir, name, sequence), &p)
+        .map_err(eval_err)?;
+    Ok(run.map(|r| r.boxes.len()))
 }
 
 /// The names of the sequences evaluate() would track in `dataset` (those with frames, natural

@@ -1,6 +1,6 @@
 //! `amcf track`: one sequence, its boxes to standard output or a file, and its rendering.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use amcf_eval::dataset::read_groundtruth;
 use amcf_eval::frames::FrameSelection;
@@ -106,14 +106,7 @@ pub fn track(a: TrackArgs) -> CliResult {
                 "several targets write one file each: give the folder with --output DIR".into(),
             );
         };
-        let render = match &a.render {
-            Some(out) => Some(RenderThread::spawn(
-                out,
-                render_fps,
-                RenderThread::DEFAULT_CAPACITY,
-            )?),
-            None => None,
-        };
+        let render = spawn_render(a.render.as_deref(), render_fps)?;
         return track_targets(MultiRun {
             input: &input,
             sel,
@@ -134,14 +127,7 @@ pub fn track(a: TrackArgs) -> CliResult {
     };
     let hidden = a.quiet || (a.output.is_none() && a.render.is_none());
     let bar = progress(input.selected_count(sel).map(|n| n as u64), hidden);
-    let mut render = match &a.render {
-        Some(out) => Some(RenderThread::spawn(
-            out,
-            render_fps,
-            RenderThread::DEFAULT_CAPACITY,
-        )?),
-        None => None,
-    };
+    let mut render = spawn_render(a.render.as_deref(), render_fps)?;
     let mut session = Session::new(&input.name, &a.tracker.params()?, init)?;
     for frame in input.frames(sel, a.prefetch)? {
         let frame = frame?;
@@ -191,6 +177,18 @@ pub fn track(a: TrackArgs) -> CliResult {
         );
     }
     Ok(())
+}
+
+/// The rendering thread of `--render OUT`, if given.
+fn spawn_render(out: Option<&Path>, fps: f64) -> CliResult<Option<RenderThread>> {
+    Ok(match out {
+        Some(out) => Some(RenderThread::spawn(
+            out,
+            fps,
+            RenderThread::DEFAULT_CAPACITY,
+        )?),
+        None => None,
+    })
 }
 
 /// The ground-truth box of frame `number` (1-based), when it exists and is not NaN.
