@@ -125,13 +125,13 @@ pub(super) fn track_targets(mut r: MultiRun) -> CliResult {
         let err = |e: amcf::Error| format!("{} frame {}: {e}", r.input.name, frame.number);
         let t0 = Instant::now();
         multi.update_into(&view, &mut out).map_err(err)?;
-        for t in &out {
-            // Targets are added and tracked in id order, so rows[i] holds target i's rows.
-            if let Some(row) = rows.iter_mut().find(|row| row.id == t.id) {
-                row.boxes.push(to_otb(t.track.bbox));
-                row.confidence.push(f64::from(t.track.confidence));
-                row.state.push(t.track.state);
-            }
+        // Targets are added (and never removed) in the order of `rows`, and `update_into`
+        // reports them in that order.
+        for (row, t) in rows.iter_mut().zip(&out) {
+            debug_assert_eq!(row.id, t.id);
+            row.boxes.push(to_otb(t.track.bbox));
+            row.confidence.push(f64::from(t.track.confidence));
+            row.state.push(t.track.state);
         }
         for spec in pending.iter().filter(|s| s.start == Some(frame.number)) {
             let id = multi.add(&view, from_otb(spec.bbox)).map_err(err)?;
