@@ -414,7 +414,7 @@ def evaluate(
     variant: str = "full",
     name: str = "AMCF",
     results_dir: _Path = "amcf-results",
-    protocol: str = "otb-matlab",
+    protocol: Optional[str] = None,
     compare: _Seq[str] = (),
     jobs: int = 1,
     sequences: _Seq[str] = (),
@@ -429,11 +429,14 @@ def evaluate(
     the stored runs in `.runs/` and `fps_len.json`), the report also written to `json` if given.
 
     preset, variant and params choose the tracker as for Tracker; protocol is "otb-matlab",
-    "got10k" or "vot-lt"; compare names trackers of the benchmark's results/ (or folders);
-    sequences and limit select (all, in natural order, by default); jobs tracks that many
-    sequences at once; resume reuses the stored runs made with the same parameters (a resumed
-    or a distributed evaluation reports exactly what one uninterrupted run would); attributes
-    as for score(). The GIL is released while it runs."""
+    "got10k", "lasot" or "vot-lt" (default: the benchmark toolkit's rules for a GOT-10k or
+    LaSOT layout, else "otb-matlab"); compare names trackers of the benchmark's results/ (or
+    folders); sequences and limit select (all, in natural order, by default); jobs tracks that
+    many sequences at once; resume reuses the stored runs made with the same parameters (a
+    resumed or a distributed evaluation reports exactly what one uninterrupted run would);
+    attributes as for score(). A split whose ground truth is withheld (GOT-10k or TrackingNet
+    test) is tracked and written, and the dict is {"tracker": name, "scored": False,
+    "sequences": [...]}. The GIL is released while it runs."""
 
 def track_run(
     dataset: _Path,

@@ -16,7 +16,7 @@ Command line::
 
     python -m amcf.distributed eval DATASET --address 127.0.0.1:6379 --preset uav123 \\
         --preset robust [--variant full]... [--param learning_rate_cf=0.01,0.02]... \\
-        [--results-dir DIR] [--json-dir DIR] [--protocol otb-matlab] [--sequences a,b] [--limit N]
+        [--results-dir DIR] [--json-dir DIR] [--protocol P] [--sequences a,b] [--limit N]
 """
 
 from __future__ import annotations
@@ -97,7 +97,7 @@ def evaluate(
     *,
     results_dir: os.PathLike | str = "amcf-results",
     json_dir: Optional[os.PathLike | str] = None,
-    protocol: str = "otb-matlab",
+    protocol: Optional[str] = None,
     sequences: Optional[Sequence[str]] = None,
     limit: Optional[int] = None,
     prefix: str = "AMCF",
@@ -177,7 +177,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ev.add_argument("--json-dir", type=Path, default=None,
                     help="write each configuration's report as <name>.json here")
     ev.add_argument("--name", default="AMCF", help="results name (prefix with several configs)")
-    ev.add_argument("--protocol", default="otb-matlab")
+    ev.add_argument("--protocol", default=None,
+                    help="scoring rules (default: the benchmark toolkit's, else otb-matlab)")
     ev.add_argument("--sequences", default=None, help="comma-separated names")
     ev.add_argument("--limit", type=int, default=None)
     ev.add_argument("--retries", type=int, default=3,

@@ -9,7 +9,7 @@ import subprocess
 import pytest
 
 import amcf
-from helpers import require, result_files, shared_dir, without_times
+from helpers import moving_square, require, result_files, shared_dir, without_times
 
 
 @pytest.fixture(scope="module")
@@ -63,3 +63,39 @@ def test_bad_arguments_are_clear_errors(tmp_path, otb):
         amcf.track_run(otb, "Couple", no_such_parameter=1, results_dir=tmp_path)
     with pytest.raises(FileNotFoundError):
         amcf.evaluate(tmp_path / "missing", results_dir=tmp_path)
+
+
+def _got10k(root, n=6):
+    """A GOT-10k root with one val sequence (the target hidden in frame 3) and one test
+    sequence (only the first box), of moving-square frames."""
+    import cv2
+
+    frames, (x, y, w, h) = moving_square(n)
+    for split, name in (("val", "GOT-10k_Val_000001"), ("test", "GOT-10k_Test_000001")):
+        seq = root / split / name
+        seq.mkdir(parents=True)
+        for i, f in enumerate(frames):
+            cv2.imwrite(str(seq / f"{i + 1:08d}.png"), f[:, :, ::-1])
+        rows = [f"{x + 1 + 2 * i},{y + 1 + i},{w},{h}" for i in range(n)]
+        (seq / "groundtruth.txt").write_text("\n".join(rows if split == "val" else rows[:1]) + "\n")
+        (seq / "cover.label").write_text("8\n8\n0\n8\n8\n8\n")
+        (root / split / "list.txt").write_text(name + "\n")
+    return root
+
+
+def test_evaluate_reads_benchmark_layouts_with_their_rules(tmp_path):
+    root = _got10k(tmp_path / "GOT-10k")
+    with pytest.raises(ValueError, match="GOT-10k splits"):
+        amcf.evaluate(root, results_dir=tmp_path / "r")
+    assert amcf.dataset_sequences(root / "val") == ["GOT-10k_Val_000001"]
+    report = amcf.evaluate(root / "val", results_dir=tmp_path / "r")
+    assert report["protocol"] == "got10k"
+    got = tmp_path / "r" / "GOT-10k" / "AMCF" / "GOT-10k_Val_000001"
+    assert (got / "GOT-10k_Val_000001_001.txt").read_text() == (
+        tmp_path / "r" / "AMCF" / "GOT-10k_Val_000001.txt").read_text()
+    assert len((got / "GOT-10k_Val_000001_time.txt").read_text().split()) == 6
+    # The test split's ground truth is withheld: tracked and written, not scored.
+    test = amcf.evaluate(root / "test", results_dir=tmp_path / "r", name="T")
+    assert test == {"tracker": "T", "scored": False, "sequences": ["GOT-10k_Test_000001"]}
+    assert (tmp_path / "r" / "GOT-10k" / "T" / "GOT-10k_Test_000001"
+            / "GOT-10k_Test_000001_001.txt").is_file()

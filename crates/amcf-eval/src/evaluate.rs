@@ -9,6 +9,7 @@ use crate::attributes::{AttributeSubset, AttributeTable};
 use crate::dataset::{
     discover, natural_cmp, read_groundtruth, Benchmark, Dataset, LengthRule, Sequence,
 };
+use crate::layouts::{detect as detect_layout, Layout};
 use crate::metrics::{
     aggregate, frame_errors, BBox, BenchmarkScore, Denominator, EvalError, FrameErrors, Protocol,
     Result, SequenceScore,
@@ -21,14 +22,16 @@ pub fn protocol_name(p: Protocol) -> &'static str {
     match p {
         Protocol::OtbMatlab => "otb-matlab",
         Protocol::Got10k => "got10k",
+        Protocol::Lasot => "lasot",
     }
 }
 
-/// Parses `otb-matlab` (also `matlab`, `otb`) or `got10k`.
+/// Parses `otb-matlab` (also `matlab`, `otb`), `got10k` or `lasot`.
 pub fn parse_protocol(s: &str) -> Option<Protocol> {
     match s.to_ascii_lowercase().as_str() {
         "otb-matlab" | "matlab" | "otb" => Some(Protocol::OtbMatlab),
         "got10k" => Some(Protocol::Got10k),
+        "lasot" => Some(Protocol::Lasot),
         _ => None,
     }
 }
@@ -73,10 +76,19 @@ pub fn parse_scoring(s: &str) -> Option<Scoring> {
 pub struct Entry {
     /// Sequence name.
     pub name: String,
-    /// Ground truth, one box per frame (1-based OTB convention).
+    /// Ground truth, one box per frame (1-based OTB convention), all-NaN where the target is
+    /// absent; only the first box for a split whose ground truth is withheld.
     pub annotation: Vec<BBox>,
     /// The frames, if the suite has them.
     pub sequence: Option<Sequence>,
+}
+
+impl Entry {
+    /// Whether the ground truth covers the frames, so a result can be scored (false for the
+    /// sequences of GOT-10k's and TrackingNet's test splits, which hold only the first box).
+    pub fn is_scored(&self) -> bool {
+        self.annotation.len() > 1 || self.sequence.as_ref().map_or(true, |s| s.frames.len() <= 1)
+    }
 }
 
 /// What a dataset path holds: annotated sequences, with or without frames.
@@ -90,12 +102,24 @@ pub struct Suite {
     pub length_rule: LengthRule,
     /// The benchmark root, when the path is one (for `results/<NAME>` and `fps_len.json`).
     pub benchmark: Option<Benchmark>,
+    /// The benchmark's own layout, when the path is in one (not amcf's `img/` folders).
+    pub layout: Option<Layout>,
 }
 
 impl Suite {
-    /// Opens a sequence folder, a folder of sequence folders, a benchmark root, or a folder of
-    /// annotation files (`<seq>.txt` or `<seq>_gt.txt`).
+    /// Opens a benchmark in its own layout ([`crate::layouts`]), a sequence folder, a folder of
+    /// sequence folders, a benchmark root, or a folder of annotation files (`<seq>.txt` or
+    /// `<seq>_gt.txt`).
     pub fn open(path: &Path) -> Result<Suite> {
+        if let Some(layout) = detect_layout(path) {
+            return Ok(Suite {
+                root: path.to_path_buf(),
+                entries: layout.open(path)?,
+                length_rule: layout.length_rule(),
+                benchmark: None,
+                layout: Some(layout),
+            });
+        }
         let from_sequences = |seqs: Vec<Sequence>| -> Result<Suite> {
             let mut entries = Vec::new();
             for s in seqs {
@@ -117,6 +141,7 @@ impl Suite {
                 entries,
                 length_rule: LengthRule::AnnotationRows,
                 benchmark: None,
+                layout: None,
             })
         };
         match discover(path) {
@@ -143,6 +168,7 @@ impl Suite {
                     entries,
                     length_rule: b.length_rule,
                     benchmark: Some(b),
+                    layout: None,
                 })
             }
             Err(EvalError::NotADataset { .. }) => Self::open_annotations(path),
@@ -205,7 +231,14 @@ impl Suite {
             entries,
             length_rule,
             benchmark: None,
+            layout: None,
         })
+    }
+
+    /// The scoring rules when none is asked for: the layout's toolkit's, else the MATLAB
+    /// toolkits'.
+    pub fn default_scoring(&self) -> Scoring {
+        self.layout.map(Layout::scoring).unwrap_or_default()
     }
 
     /// The entries whose frames are present (what `eval` can track).
@@ -281,6 +314,11 @@ pub fn score_result(
     len: Option<usize>,
     protocol: Protocol,
 ) -> Result<SequenceReport> {
+    if !entry.is_scored() {
+        return Err(EvalError::Unscored {
+            sequence: entry.name.clone(),
+        });
+    }
     let errors = frame_errors(boxes, &entry.annotation, protocol)?;
     let score = SequenceScore::from_errors(&errors, protocol, suite.denominator(boxes.len(), len))?;
     Ok(SequenceReport {

@@ -4,6 +4,7 @@ pub mod attributes;
 pub mod dataset;
 pub mod evaluate;
 pub mod frames;
+pub mod layouts;
 pub mod longterm;
 pub mod metrics;
 pub mod pipeline;
@@ -14,6 +15,7 @@ pub mod runner;
 pub mod source;
 pub mod synthetic;
 mod text;
+pub mod toolkits;
 pub mod video;
 
 pub use metrics::{BBox, EvalError, Protocol, Result};

@@ -23,6 +23,7 @@ use crate::metrics::{aggregate, BenchmarkScore, EvalError, Result, SequenceScore
 use crate::results::{write_tracker_results, FpsLen, FpsLenTable, FPS_LEN_FILE};
 use crate::runner::{params_text, run_record_path, track_sequence, FrameTimes, Run, RunRecord};
 use crate::source::Decoding;
+use crate::toolkits::{write_toolkit_results, RunView};
 
 /// What an evaluation runs and where it writes.
 #[derive(Debug, Clone)]
@@ -155,15 +156,24 @@ pub fn track_entries(
         .collect()
 }
 
-/// Writes each run's `<seq>.txt` and `<seq>_confidence.value` and merges their FPS and length
-/// into `fps_len.json`.
-pub fn write_runs(cfg: &EvalConfig, tracked: &[(&Entry, Run)]) -> Result<()> {
+/// Writes each run's `<seq>.txt` and `<seq>_confidence.value`, the files of the benchmark's own
+/// toolkit when `suite` is in its layout ([`crate::toolkits`]), and merges the runs' FPS and
+/// length into `fps_len.json`.
+pub fn write_runs(cfg: &EvalConfig, suite: &Suite, tracked: &[(&Entry, Run)]) -> Result<()> {
     let out_dir = cfg.results_dir.join(&cfg.name);
     for (entry, run) in tracked {
         write_tracker_results(&cfg.results_dir, &cfg.name, &entry.name, &run.boxes, None)?;
         // Beside the 4-column OTB file, the confidences in the VOT toolkit's file convention,
         // which `amcf score --protocol vot-lt` reads.
         write_confidence_values(&confidence_path(&out_dir, &entry.name), &run.confidence)?;
+        if let Some(layout) = suite.layout {
+            let view = RunView {
+                boxes: &run.boxes,
+                confidence: &run.confidence,
+                frame_times: &run.frame_times,
+            };
+            write_toolkit_results(layout, &cfg.results_dir, &cfg.name, &entry.name, view)?;
+        }
     }
     let fps_path = cfg.results_dir.join(FPS_LEN_FILE);
     let mut merged = if fps_path.is_file() {
@@ -216,6 +226,21 @@ impl Report {
         };
         // Serialising these plain structs cannot fail.
         text.unwrap_or_default() + "\n"
+    }
+}
+
+/// Whether a report can be made of `tracked`: true when every sequence has its ground truth,
+/// false when none has (a split whose ground truth is withheld: the results are for the
+/// benchmark's server), and an error naming one of each when they are mixed.
+pub fn scorable(tracked: &[&Entry]) -> Result<bool> {
+    let scored = tracked.iter().find(|e| e.is_scored());
+    match (scored, tracked.iter().find(|e| !e.is_scored())) {
+        (Some(a), Some(b)) => Err(EvalError::MixedGroundTruth {
+            scored: a.name.clone(),
+            withheld: b.name.clone(),
+        }),
+        (_, None) => Ok(true),
+        (None, Some(_)) => Ok(false),
     }
 }
 

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use amcf_eval::evaluate::{Entry, Suite};
 use amcf_eval::pipeline::{
-    self, report, select, track_entries, track_entry, write_runs, EvalConfig,
+    self, report, scorable, select, track_entries, track_entry, write_runs, EvalConfig,
 };
 use amcf_eval::runner::{run_record_path, Run};
 use amcf_eval::source::Decoding;
@@ -58,13 +58,16 @@ fn config(
 /// runs in `.runs/` and `fps_len.json`), the report also written to `json` if given.
 ///
 /// preset, variant and params choose the tracker as for Tracker; protocol is "otb-matlab",
-/// "got10k" or "vot-lt"; compare names trackers of the benchmark's results/ (or folders);
+/// "got10k", "lasot" or "vot-lt" (default: the benchmark toolkit's rules for a GOT-10k or LaSOT
+/// layout, else "otb-matlab"); compare names trackers of the benchmark's results/ (or folders);
 /// sequences and limit select (all, in natural order, by default); jobs tracks that many
 /// sequences at once; resume reuses the stored runs made with the same parameters (a resumed or
 /// a distributed evaluation reports exactly what one uninterrupted run would); attributes as
-/// for score(). The GIL is released while it runs.
+/// for score(). A split whose ground truth is withheld (GOT-10k or TrackingNet test) is tracked
+/// and written, and the dict is {"tracker": name, "scored": False, "sequences": [...]}. The GIL
+/// is released while it runs.
 #[pyfunction]
-#[pyo3(signature = (dataset, *, preset = "uav123", variant = "full", name = "AMCF", results_dir = PathBuf::from("amcf-results"), protocol = "otb-matlab", compare = Vec::new(), jobs = 1, sequences = Vec::new(), limit = None, resume = false, json = None, attributes = None, **params))]
+#[pyo3(signature = (dataset, *, preset = "uav123", variant = "full", name = "AMCF", results_dir = PathBuf::from("amcf-results"), protocol = None, compare = Vec::new(), jobs = 1, sequences = Vec::new(), limit = None, resume = false, json = None, attributes = None, **params))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn evaluate(
     py: Python<'_>,
@@ -73,7 +76,7 @@ pub(crate) fn evaluate(
     variant: &str,
     name: &str,
     results_dir: PathBuf,
-    protocol: &str,
+    protocol: Option<&str>,
     compare: Vec<String>,
     jobs: usize,
     sequences: Vec<String>,
@@ -83,23 +86,23 @@ pub(crate) fn evaluate(
     attributes: Option<&Bound<'_, PyAny>>,
     params: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Py<PyAny>> {
+    if limit == Some(0) {
+        return Err(PyValueError::new_err("limit must be at least 1"));
+    }
+    let suite = py.detach(|| Suite::open(&dataset)).map_err(eval_err)?;
     let cfg = config(
         "evaluate",
         preset,
         variant,
         name,
         results_dir,
-        protocol,
+        protocol.unwrap_or(suite.default_scoring().name()),
         compare,
         jobs,
         resume,
         params,
     )?;
     let attributes = attributes_arg(attributes)?;
-    if limit == Some(0) {
-        return Err(PyValueError::new_err("limit must be at least 1"));
-    }
-    let suite = py.detach(|| Suite::open(&dataset)).map_err(eval_err)?;
     let entries = select(&suite, &sequences, limit).map_err(eval_err)?;
     if entries.is_empty() {
         return Err(PyValueError::new_err(format!(
@@ -111,11 +114,18 @@ pub(crate) fn evaluate(
         .detach(|| {
             let runs = track_entries(&cfg, &entries, &|_| {})?;
             let tracked: Vec<(&Entry, Run)> = entries.iter().copied().zip(runs).collect();
-            write_runs(&cfg, &tracked)?;
+            write_runs(&cfg, &suite, &tracked)?;
             Ok(tracked)
         })
         .map_err(eval_err)?;
-    let names: Vec<String> = tracked.iter().map(|(e, _)| e.name.clone()).collect();
+    if !scorable(&entries).map_err(eval_err)? {
+        let d = PyDict::new(py);
+        d.set_item("tracker", name)?;
+        d.set_item("scored", false)?;
+        d.set_item("sequences", names_of(&tracked))?;
+        return Ok(d.into_any().unbind());
+    }
+    let names = names_of(&tracked);
     let table = attribute_table(py, &attributes, &dataset, &names)?;
     let report = py
         .detach(|| report(&cfg, &suite, &tracked, table))
@@ -216,4 +226,8 @@ pub(crate) fn dataset_sequences(
             .collect())
     })
     .map_err(eval_err)
+}
+
+fn names_of(tracked: &[(&Entry, Run)]) -> Vec<String> {
+    tracked.iter().map(|(e, _)| e.name.clone()).collect()
 }

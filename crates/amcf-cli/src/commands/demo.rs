@@ -62,6 +62,7 @@ pub fn demo(a: DemoArgs) -> CliResult {
         }],
         length_rule: amcf_eval::dataset::LengthRule::AnnotationRows,
         benchmark: None,
+        layout: None,
     };
     let rep = score_result(&suite, &suite.entries[0], boxes, None, Protocol::OtbMatlab)?;
     let report = TrackerReport {

@@ -3,10 +3,14 @@
 use std::path::PathBuf;
 
 use amcf_eval::evaluate::{AttributeRows, Entry, EvalJson, Scoring, Suite, TrackerReport};
+use amcf_eval::layouts::Layout;
 use amcf_eval::longterm::{LongTermEvalJson, LongTermReport, LongTermSubset};
-use amcf_eval::pipeline::{report, select, track_entries, write_runs, EvalConfig, Report};
+use amcf_eval::pipeline::{
+    report, scorable, select, track_entries, write_runs, EvalConfig, Report,
+};
 use amcf_eval::runner::{FrameTimes, Run};
 use amcf_eval::source::{Decoding, Prefetch};
+use amcf_eval::toolkits::{GOT10K_DIR, VOT_DIR};
 use clap::Args;
 
 use super::figures::{dataset_title, draw_long_term_plots, draw_ope_attribute_plots, draw_plots};
@@ -49,10 +53,11 @@ pub struct EvalArgs {
     /// frame), so that nothing else runs while it is tracked; overrides --prefetch.
     #[arg(long)]
     preload: bool,
-    /// Scoring rules: otb-matlab, got10k (OPE precision and success) or vot-lt (long-term
-    /// tracking precision, recall and F-score from the tracker's confidence).
-    #[arg(long, default_value = "otb-matlab", value_parser = parse_scoring_arg)]
-    protocol: Scoring,
+    /// Scoring rules: otb-matlab, got10k, lasot (OPE precision and success) or vot-lt
+    /// (long-term tracking precision, recall and F-score from the tracker's confidence).
+    /// Default: the benchmark toolkit's (got10k for GOT-10k, lasot for LaSOT), else otb-matlab.
+    #[arg(long, value_parser = parse_scoring_arg)]
+    protocol: Option<Scoring>,
     /// Also score each UAV123 attribute subset (`anno/att/<seq>.txt`); DIR gives the folder of
     /// attribute files (default: the benchmark's anno/att, or one beside the dataset).
     #[arg(long, value_name = "DIR", num_args = 0..=1)]
@@ -91,7 +96,7 @@ pub fn eval(a: EvalArgs) -> CliResult {
         variant: a.tracker.variant.to_string(),
         name: a.name.clone(),
         results_dir: a.results_dir.clone(),
-        protocol: a.protocol,
+        protocol: a.protocol.unwrap_or_else(|| suite.default_scoring()),
         compare: a.compare.clone(),
         jobs: a.jobs,
         decoding: if a.preload {
@@ -110,7 +115,18 @@ pub fn eval(a: EvalArgs) -> CliResult {
     let runs = track_entries(&cfg, &entries, &|n| bar.inc(n));
     bar.finish_and_clear();
     let tracked: Vec<(&Entry, Run)> = entries.iter().copied().zip(runs?).collect();
-    write_runs(&cfg, &tracked)?;
+    write_runs(&cfg, &suite, &tracked)?;
+    if !scorable(&entries)? {
+        if !a.quiet {
+            eprintln!(
+                "{} sequences tracked; their ground truth is withheld, so there is nothing to \
+                 score: submit the results to the benchmark's server",
+                tracked.len()
+            );
+        }
+        print_written(&a, &suite);
+        return Ok(());
+    }
     let names: Vec<String> = tracked.iter().map(|(e, _)| e.name.clone()).collect();
     let table = attribute_table(a.attributes.as_ref(), &a.dataset, &names)?;
     let report = report(&cfg, &suite, &tracked, table)?;
@@ -164,13 +180,26 @@ pub fn eval(a: EvalArgs) -> CliResult {
             eprintln!("plots written to {}", dir.display());
         }
     }
-    if !a.quiet {
-        eprintln!(
-            "results written to {}",
-            a.results_dir.join(&a.name).display()
-        );
-    }
+    print_written(&a, &suite);
     Ok(())
+}
+
+fn print_written(a: &EvalArgs, suite: &Suite) {
+    if a.quiet {
+        return;
+    }
+    eprintln!(
+        "results written to {}",
+        a.results_dir.join(&a.name).display()
+    );
+    let toolkit = match suite.layout {
+        Some(Layout::Got10k) => Some(a.results_dir.join(GOT10K_DIR).join(&a.name)),
+        Some(Layout::Vot) => Some(a.results_dir.join(VOT_DIR).join(&a.name)),
+        _ => None,
+    };
+    if let Some(dir) = toolkit {
+        eprintln!("in the benchmark toolkit's format: {}", dir.display());
+    }
 }
 
 /// One line on the time of an `update` over all tracked frames, and of the re-detection frames.

@@ -88,8 +88,9 @@ fn parse_variant(s: &str) -> Result<Variant, String> {
 }
 
 fn parse_scoring_arg(s: &str) -> Result<Scoring, String> {
-    parse_scoring(s)
-        .ok_or_else(|| format!("unknown protocol `{s}` (expected otb-matlab, got10k or vot-lt)"))
+    parse_scoring(s).ok_or_else(|| {
+        format!("unknown protocol `{s}` (expected otb-matlab, got10k, lasot or vot-lt)")
+    })
 }
 
 fn parse_box(s: &str) -> Result<BBox, String> {

@@ -32,10 +32,11 @@ pub struct ScoreArgs {
     /// Result folders: one tracker's `<seq>.txt` files, or a folder of such tracker folders.
     #[arg(required = true)]
     results: Vec<PathBuf>,
-    /// Scoring rules: otb-matlab, got10k (OPE precision and success) or vot-lt (long-term
-    /// tracking precision, recall and F-score from each frame's confidence).
-    #[arg(long, default_value = "otb-matlab", value_parser = parse_scoring_arg)]
-    protocol: Scoring,
+    /// Scoring rules: otb-matlab, got10k, lasot (OPE precision and success) or vot-lt
+    /// (long-term tracking precision, recall and F-score from each frame's confidence).
+    /// Default: the benchmark toolkit's (got10k for GOT-10k, lasot for LaSOT), else otb-matlab.
+    #[arg(long, value_parser = parse_scoring_arg)]
+    protocol: Option<Scoring>,
     /// Score only these sequences (comma-separated names).
     #[arg(long, value_delimiter = ',')]
     sequences: Vec<String>,
@@ -110,7 +111,7 @@ pub fn score(a: ScoreArgs) -> CliResult {
             .flat_map(|(_, _, have)| have.iter().map(String::as_str)),
     );
     let table = attribute_table(a.attributes.as_ref(), &a.dataset, &names)?;
-    match a.protocol {
+    match a.protocol.unwrap_or_else(|| suite.default_scoring()) {
         Scoring::Ope(protocol) => score_ope(&a, &suite, &trackers, protocol, table),
         Scoring::LongTerm => score_long_term(&a, &suite, &trackers, table),
     }

@@ -161,8 +161,31 @@ pub enum EvalError {
         /// The image folder.
         path: PathBuf,
     },
+    /// A sequence whose ground truth is withheld (only its first box is given).
+    #[error("sequence `{sequence}` has only its first box (the split's ground truth is withheld): its results can be written and submitted to the benchmark's server, not scored here")]
+    Unscored {
+        /// The sequence.
+        sequence: String,
+    },
+    /// An evaluation of sequences with ground truth and of sequences with only their first box.
+    #[error("`{scored}` has ground truth but `{withheld}` has only its first box: evaluate the scored and the withheld sequences separately (--sequences)")]
+    MixedGroundTruth {
+        /// A sequence with ground truth.
+        scored: String,
+        /// A sequence without.
+        withheld: String,
+    },
+    /// A folder in a known benchmark layout that is laid out wrongly, or holds several versions
+    /// or splits to choose from.
+    #[error("{}: {reason}", path.display())]
+    Layout {
+        /// The folder or file.
+        path: PathBuf,
+        /// What is wrong, and what to give instead.
+        reason: String,
+    },
     /// A path is neither a sequence folder, a folder of sequence folders nor a benchmark root.
-    #[error("{} is not a dataset: expected a sequence folder (with img/), a folder of sequence folders, or a benchmark root (with sequences/ or anno/)", path.display())]
+    #[error("{} is not a dataset: expected a sequence folder (with img/), a folder of sequence folders, a benchmark root (with sequences/ or anno/), or a benchmark in its own layout (UAV123, UAV20L, UAVDT, GOT-10k, LaSOT, VOT, TrackingNet)", path.display())]
     NotADataset {
         /// The path.
         path: PathBuf,
@@ -321,6 +344,11 @@ pub enum Protocol {
     /// got10k 0.1.3 `ExperimentUAV123` (§7): frames whose ground truth has a NaN are removed, no
     /// replacement, clipped IoU, no dropping of all-zero sequences.
     Got10k,
+    /// LaSOT's toolkit, as pytracking's analysis reproduces it: the MATLAB rules, except that a
+    /// frame without a valid ground-truth box (LaSOT's fully occluded and out-of-view frames)
+    /// fails the precision curve too (infinite centre error), every frame is in the denominator
+    /// (no eps), and no sequence is dropped from the mean.
+    Lasot,
 }
 
 /// The denominator `L` of a MATLAB-protocol curve (§5).
@@ -469,7 +497,7 @@ pub fn frame_errors(results: &[BBox], anno: &[BBox], protocol: Protocol) -> Resu
         counted_frames: anno.iter().filter(|a| !a.has_nan()).count(),
     };
     match protocol {
-        Protocol::OtbMatlab => {
+        Protocol::OtbMatlab | Protocol::Lasot => {
             // Step 1: sequential replacement; row 2 may copy the original row 1.
             let mut res = results.to_vec();
             for i in 1..n {
@@ -485,6 +513,9 @@ pub fn frame_errors(results: &[BBox], anno: &[BBox], protocol: Protocol) -> Resu
                 if a.is_valid_gt() {
                     out.centre_error.push(centre_error(r, a));
                     out.iou.push(iou(r, a));
+                } else if protocol == Protocol::Lasot {
+                    out.centre_error.push(f64::INFINITY);
+                    out.iou.push(-1.0);
                 } else {
                     out.centre_error.push(-1.0);
                     out.iou.push(-1.0);
@@ -544,6 +575,7 @@ impl SequenceScore {
                 };
                 l as f64 + MATLAB_EPS
             }
+            Protocol::Lasot => frames as f64,
             Protocol::Got10k => {
                 if errors.counted_frames == 0 {
                     return Err(EvalError::NoValidFrames);
