@@ -4,6 +4,7 @@ runs made one sequence at a time as the workers of a distributed evaluation make
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 
 import pytest
@@ -75,10 +76,13 @@ def _got10k(root, n=6):
         seq = root / split / name
         seq.mkdir(parents=True)
         for i, f in enumerate(frames):
-            cv2.imwrite(str(seq / f"{i + 1:08d}.png"), f[:, :, ::-1])
+            cv2.imwrite(str(seq / f"{i + 1:08d}.jpg"), f[:, :, ::-1])
         rows = [f"{x + 1 + 2 * i},{y + 1 + i},{w},{h}" for i in range(n)]
         (seq / "groundtruth.txt").write_text("\n".join(rows if split == "val" else rows[:1]) + "\n")
         (seq / "cover.label").write_text("8\n8\n0\n8\n8\n8\n")
+        (seq / "absence.label").write_text("0\n0\n1\n0\n0\n0\n")
+        (seq / "cut_by_image.label").write_text("0\n" * n)
+        (seq / "meta_info.ini").write_text("[METAINFO]\nresolution: (128, 96)\n")
         (root / split / "list.txt").write_text(name + "\n")
     return root
 
@@ -99,3 +103,29 @@ def test_evaluate_reads_benchmark_layouts_with_their_rules(tmp_path):
     assert test == {"tracker": "T", "scored": False, "sequences": ["GOT-10k_Test_000001"]}
     assert (tmp_path / "r" / "GOT-10k" / "T" / "GOT-10k_Test_000001"
             / "GOT-10k_Test_000001_001.txt").is_file()
+
+
+def test_the_got10k_toolkit_reads_the_results(tmp_path):
+    """The got10k toolkit (PyPI) scores the files amcf.evaluate writes for a GOT-10k split."""
+    try:
+        from got10k import experiments
+        from got10k.utils.metrics import rect_iou
+    except ImportError:
+        if os.environ.get("CI") == "true":
+            raise
+        pytest.skip("the got10k toolkit is not installed (pip install got10k six)")
+    import numpy as np
+
+    root = _got10k(tmp_path / "GOT-10k")
+    amcf.evaluate(root / "val", results_dir=tmp_path / "r")
+    exp = experiments.ExperimentGOT10k(str(root), subset="val", result_dir=str(tmp_path / "r"),
+                                       report_dir=str(tmp_path / "reports"))
+    perf = exp.report(["AMCF"])["AMCF"]["seq_wise"]["GOT-10k_Val_000001"]
+    assert perf["length"] == 5
+    boxes = np.loadtxt(tmp_path / "r" / "AMCF" / "GOT-10k_Val_000001.txt", delimiter=",")
+    anno = np.loadtxt(root / "val" / "GOT-10k_Val_000001" / "groundtruth.txt", delimiter=",")
+    visible = np.array([8, 8, 0, 8, 8, 8])[1:] > 0
+    ious = rect_iou(boxes[1:], anno[1:], bound=(128, 96))[visible]
+    assert perf["ao"] == pytest.approx(float(np.mean(ious)), abs=1e-12)
+    assert perf["ao"] > 0.5
+
