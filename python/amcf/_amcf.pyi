@@ -407,6 +407,10 @@ def dataset_sequences(
     """The names of the sequences evaluate() would track in `dataset` (those with frames,
     natural order), selected by `sequences` and `limit` as it selects them."""
 
+def dataset_frames(dataset: _Path, sequence: str) -> List[pathlib.Path]:
+    """The frame files of `sequence` in `dataset`, in the order they are tracked (what a worker
+    of a distributed evaluation fetches from an object store before tracking it)."""
+
 def evaluate(
     dataset: _Path,
     *,

@@ -41,9 +41,9 @@ mod module {
 
     #[pymodule_export]
     use crate::eval::{
-        dataset_sequences, evaluate, load_frame, read_results, score, score_all, score_sequence,
-        stored_run, track_run, write_results, PyLongTermScore, PyLongTermSequenceScore, PyScore,
-        PySequence, PySequenceScore,
+        dataset_frames, dataset_sequences, evaluate, load_frame, read_results, score, score_all,
+        score_sequence, stored_run, track_run, write_results, PyLongTermScore,
+        PyLongTermSequenceScore, PyScore, PySequence, PySequenceScore,
     };
     #[pymodule_export]
     use crate::multi::{PyMultiTracker, PyTargetTrack};

@@ -1,6 +1,7 @@
 """amcf.distributed on a real Ray cluster (two nodes on 127.0.0.1; .ci/run starts them with
 python/tests/ray_cluster.sh): the results and reports of a local `amcf eval`, resumed runs
-skipped, and nothing lost when a worker is killed in the middle of a run."""
+skipped, nothing lost when a worker is killed in the middle of a run, and a dataset behind a URL
+(HTTP on 127.0.0.1, through fsspec) fetched by the workers themselves."""
 
 from __future__ import annotations
 
@@ -16,7 +17,7 @@ import pytest
 
 import amcf
 import amcf.distributed
-from helpers import IN_CI, require, result_files, shared_dir, without_times
+from helpers import IN_CI, http_server, require, result_files, shared_dir, without_times
 
 ADDRESS = os.environ.get("AMCF_RAY_ADDRESS")
 pytestmark = pytest.mark.skipif(
@@ -120,3 +121,26 @@ def test_the_command_line_sweeps_parameters(ray_cluster, otb, tmp_path):
                         results_dir=tmp_path / "local")
     got = json.loads((tmp_path / "json" / f"{names[0]}.json").read_text())
     assert without_times(got)["sequences"] == without_times(one)["sequences"]
+
+
+def test_a_dataset_behind_a_url_is_fetched_by_the_workers(ray_cluster, otb, local, tmp_path):
+    """The workers mirror the dataset served over HTTP and fetch the frames they track; the
+    driver stores the runs they return. The files equal local `amcf eval`'s."""
+    with http_server(otb) as url:
+        reports = amcf.distributed.evaluate(
+            url, [amcf.distributed.Config("uavdt")], prefix="AMCF_uavdt",
+            results_dir=tmp_path / "res", cache_dir=tmp_path / "cache", progress=False)
+        assert result_files(tmp_path / "res" / "AMCF_uavdt") == result_files(local / "AMCF_uavdt")
+        want = json.loads((local / "AMCF_uavdt.json").read_text())
+        assert without_times(reports["AMCF_uavdt"]) == without_times(want)
+        mirrors = list((tmp_path / "cache" / "datasets").iterdir())
+        mirror = next(m for m in mirrors if m.is_dir())
+        frames = list((mirror / "sequences" / "Dog1" / "img").iterdir())
+        assert frames and all(f.stat().st_size > 0 for f in frames)
+        # Resumed: every run is on the driver's disk, no task runs.
+        again = amcf.distributed.evaluate(
+            url, [amcf.distributed.Config("uavdt")], prefix="AMCF_uavdt",
+            results_dir=tmp_path / "res", cache_dir=tmp_path / "cache", progress=False,
+            pid_dir=tmp_path)
+        assert not list(tmp_path.glob("*.pid"))
+        assert again == reports

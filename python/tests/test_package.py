@@ -74,7 +74,7 @@ def test_stub_parameters_match_the_runtime():
     assert kwonly == ["variant", "min_confidence", *amcf.Tracker().params]
     for fname in ("load_frame", "read_results", "write_results", "score", "score_all",
                   "score_sequence", "evaluate", "track_run", "stored_run",
-                  "dataset_sequences"):
+                  "dataset_sequences", "dataset_frames"):
         stub = next(n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == fname)
         names = [a.arg for a in stub.args.args + stub.args.kwonlyargs]
         if stub.args.kwarg:

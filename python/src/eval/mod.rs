@@ -31,7 +31,7 @@ use long_term::into_long_term;
 pub(crate) use long_term::{PyLongTermScore, PyLongTermSequenceScore};
 use ope::into_score;
 pub(crate) use ope::{score_sequence, PyScore, PySequenceScore};
-pub(crate) use run::{dataset_sequences, evaluate, stored_run, track_run};
+pub(crate) use run::{dataset_frames, dataset_sequences, evaluate, stored_run, track_run};
 
 fn scoring(s: &str) -> PyResult<Scoring> {
     parse_scoring(s).ok_or_else(|| {

@@ -228,6 +228,27 @@ pub(crate) fn dataset_sequences(
     .map_err(eval_err)
 }
 
+/// The frame files of `sequence` in `dataset`, in the order they are tracked (what a worker
+/// of a distributed evaluation fetches from an object store before tracking it).
+#[pyfunction]
+#[pyo3(signature = (dataset, sequence))]
+pub(crate) fn dataset_frames(
+    py: Python<'_>,
+    dataset: PathBuf,
+    sequence: String,
+) -> PyResult<Vec<PathBuf>> {
+    py.detach(|| {
+        let suite = Suite::open(&dataset)?;
+        let entries = select(&suite, std::slice::from_ref(&sequence), None)?;
+        Ok(entries[0]
+            .sequence
+            .as_ref()
+            .map(|s| s.frames.clone())
+            .unwrap_or_default())
+    })
+    .map_err(eval_err)
+}
+
 fn names_of(tracked: &[(&Entry, Run)]) -> Vec<String> {
     tracked.iter().map(|(e, _)| e.name.clone()).collect()
 }
