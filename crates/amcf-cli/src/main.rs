@@ -1,5 +1,5 @@
 //! `amcf`: track image sequences, evaluate benchmarks the way the papers do, score result
-//! folders, and run a self-contained demo.
+//! folders, run a self-contained demo, and serve the web application.
 
 mod commands;
 
@@ -26,6 +26,9 @@ enum Command {
     Score(commands::ScoreArgs),
     /// Generate a synthetic sequence, track it and write an annotated GIF and plots to ./amcf-demo/.
     Demo(commands::DemoArgs),
+    /// Serve the web application on 127.0.0.1: open a sequence or a video in a browser, draw
+    /// the box, watch it tracked, correct it, export.
+    Serve(commands::ServeArgs),
 }
 
 fn main() -> ExitCode {
@@ -65,6 +68,7 @@ fn main() -> ExitCode {
         Command::Eval(a) => commands::eval(a),
         Command::Score(a) => commands::score(a),
         Command::Demo(a) => commands::demo(a),
+        Command::Serve(a) => commands::serve(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

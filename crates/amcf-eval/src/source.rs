@@ -344,6 +344,15 @@ impl Input {
         })
     }
 
+    /// The sequence of a folder input (its frame files and ground truth); `None` for a video.
+    pub fn sequence(&self) -> Option<&Sequence> {
+        match &self.kind {
+            InputKind::Folder(seq) => Some(seq),
+            #[cfg(feature = "video")]
+            InputKind::Video => None,
+        }
+    }
+
     /// Whether this is a video file.
     pub fn is_video(&self) -> bool {
         !matches!(self.kind, InputKind::Folder(_))

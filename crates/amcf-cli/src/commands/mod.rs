@@ -1,4 +1,4 @@
-//! The four sub-commands. Each parses its arguments, calls the libraries and prints.
+//! The sub-commands. Each parses its arguments, calls the libraries and prints.
 //!
 //! One file per sub-command; `tables` prints the tables and `figures` draws the plots that
 //! `eval` and `score` share. This file holds the options and helpers all of them use.
@@ -7,6 +7,7 @@ mod demo;
 mod eval;
 mod figures;
 mod score;
+mod serve;
 mod tables;
 mod targets;
 mod track;
@@ -23,6 +24,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 pub use demo::{demo, DemoArgs};
 pub use eval::{eval, EvalArgs};
 pub use score::{score, ScoreArgs};
+pub use serve::{serve, ServeArgs};
 pub use track::{track, TrackArgs};
 
 type CliResult<T = ()> = Result<T, Box<dyn Error>>;

@@ -1,0 +1,383 @@
+//! The server's HTTP interface, request by request: paths confined to the root, unknown
+//! sessions, upload limits, unreadable files, and boxes equal to `amcf track`'s (the same
+//! frames tracked by `amcf_eval` directly), for a first track and for a re-initialisation.
+
+use std::path::Path;
+use std::time::Duration;
+
+use axum::body::Body;
+use axum::http::{Method, Request, StatusCode};
+use http_body_util::BodyExt;
+use serde_json::{json, Value};
+use tower::ServiceExt;
+
+use amcf::{Params, Preset};
+use amcf_eval::frames::FrameSelection;
+use amcf_eval::metrics::BBox;
+use amcf_eval::results::format_results_with_state;
+use amcf_eval::runner::Session;
+use amcf_eval::source::Input;
+use amcf_serve::api::{router, AppState};
+use amcf_serve::ServeConfig;
+
+/// A sequence folder of PNG frames with a bright square moving right, and its ground truth.
+fn square(dir: &Path, frames: usize) {
+    let img = dir.join("img");
+    std::fs::create_dir_all(&img).unwrap();
+    let (w, h) = (96usize, 72usize);
+    let mut lines = String::new();
+    for k in 0..frames {
+        let mut data: Vec<u8> = (0..w * h * 3).map(|i| (40 + (i * 13) % 37) as u8).collect();
+        let x0 = 30 + 2 * k;
+        for y in 26..42 {
+            for x in x0..x0 + 16 {
+                let p = 3 * (y * w + x);
+                data[p..p + 3].copy_from_slice(&[230, 60 + (x % 7) as u8 * 20, 40]);
+            }
+        }
+        let f = amcf_eval::render::RgbFrame::from_raw(w, h, data).unwrap();
+        amcf_eval::render::write_png(&f, &img.join(format!("{:04}.png", k + 1))).unwrap();
+        lines += &format!("{},27,16,16\n", x0 + 1);
+    }
+    std::fs::write(dir.join("groundtruth_rect.txt"), lines).unwrap();
+}
+
+struct Server {
+    state: AppState,
+    _dir: tempfile::TempDir,
+    root: std::path::PathBuf,
+}
+
+fn server(max_upload: u64) -> Server {
+    let dir = tempfile::tempdir().unwrap();
+    let root = dir.path().join("root");
+    square(&root.join("seqs/square"), 12);
+    std::fs::write(dir.path().join("secret.txt"), "not yours").unwrap();
+    let state = AppState::new(&ServeConfig {
+        root: root.clone(),
+        host: [127, 0, 0, 1].into(),
+        port: 0,
+        max_upload,
+    })
+    .unwrap();
+    Server {
+        state,
+        _dir: dir,
+        root,
+    }
+}
+
+async fn call(s: &Server, method: Method, uri: &str, body: Body) -> (StatusCode, Vec<u8>) {
+    let req = Request::builder()
+        .method(method)
+        .uri(uri)
+        .header("content-type", "application/json")
+        .body(body)
+        .unwrap();
+    let resp = router(s.state.clone()).oneshot(req).await.unwrap();
+    let status = resp.status();
+    let bytes = resp
+        .into_body()
+        .collect()
+        .await
+        .unwrap()
+        .to_bytes()
+        .to_vec();
+    (status, bytes)
+}
+
+async fn call_json(s: &Server, method: Method, uri: &str, body: Value) -> (StatusCode, Value) {
+    let (st, bytes) = call(s, method, uri, Body::from(body.to_string())).await;
+    (st, serde_json::from_slice(&bytes).unwrap_or(Value::Null))
+}
+
+async fn get_json(s: &Server, uri: &str) -> (StatusCode, Value) {
+    let (st, bytes) = call(s, Method::GET, uri, Body::empty()).await;
+    (st, serde_json::from_slice(&bytes).unwrap_or(Value::Null))
+}
+
+async fn wait_done(s: &Server, id: u64) -> Value {
+    for _ in 0..600 {
+        let (st, v) = get_json(s, &format!("/api/sessions/{id}")).await;
+        assert_eq!(st, StatusCode::OK);
+        if !v["status"]["running"].as_bool().unwrap() {
+            return v;
+        }
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    panic!("tracking did not finish");
+}
+
+/// What `amcf track DIR --start START --init BOX` writes (the same library calls).
+fn cli_rows(dir: &Path, start: usize, init: BBox) -> Vec<String> {
+    let input = Input::open(dir).unwrap();
+    let frames = input
+        .frames(FrameSelection::new(start, None, 1).unwrap(), 3)
+        .unwrap();
+    let mut run = Session::new("square", &Params::preset(Preset::Uavdt), init).unwrap();
+    let boxes: Vec<BBox> = frames
+        .map(|f| run.track(&f.unwrap()).unwrap().bbox)
+        .collect();
+    format_results_with_state(&boxes, None, None)
+        .unwrap()
+        .lines()
+        .map(str::to_string)
+        .collect()
+}
+
+#[tokio::test]
+async fn paths_outside_the_root_are_refused() {
+    let s = server(1 << 20);
+    let (st, v) = get_json(&s, "/api/browse?path=seqs").await;
+    assert_eq!(st, StatusCode::OK);
+    assert_eq!(v["entries"][0]["kind"], "sequence");
+    assert_eq!(v["entries"][0]["path"], "seqs/square");
+    for bad in [
+        "..",
+        "../secret.txt",
+        "seqs/../../secret.txt",
+        "/../secret.txt",
+    ] {
+        let (st, v) = get_json(&s, &format!("/api/browse?path={bad}")).await;
+        assert_eq!(st, StatusCode::FORBIDDEN, "{bad}: {v}");
+        let (st, _) = call_json(&s, Method::POST, "/api/sessions", json!({ "path": bad })).await;
+        assert_eq!(st, StatusCode::FORBIDDEN, "{bad}");
+    }
+    #[cfg(unix)]
+    {
+        let outside = s.root.parent().unwrap().join("secret.txt");
+        std::os::unix::fs::symlink(&outside, s.root.join("link.mp4")).unwrap();
+        let (st, _) = call_json(
+            &s,
+            Method::POST,
+            "/api/sessions",
+            json!({"path": "link.mp4"}),
+        )
+        .await;
+        assert_eq!(st, StatusCode::FORBIDDEN);
+        let (_, v) = get_json(&s, "/api/browse?path=").await;
+        assert!(!v.to_string().contains("link.mp4"), "{v}");
+    }
+    let (st, v) = get_json(&s, "/api/browse?path=nope").await;
+    assert_eq!(st, StatusCode::NOT_FOUND, "{v}");
+    let (st, _) = get_json(&s, "/etc/passwd").await;
+    assert_eq!(st, StatusCode::NOT_FOUND);
+}
+
+#[tokio::test]
+async fn unknown_sessions_are_not_found() {
+    let s = server(1 << 20);
+    for (m, uri) in [
+        (Method::GET, "/api/sessions/42"),
+        (Method::GET, "/api/sessions/42/frames/1"),
+        (Method::GET, "/api/sessions/42/events"),
+        (Method::GET, "/api/sessions/42/export"),
+        (Method::POST, "/api/sessions/42/cancel"),
+        (Method::DELETE, "/api/sessions/42"),
+    ] {
+        let (st, body) = call(&s, m.clone(), uri, Body::empty()).await;
+        assert_eq!(st, StatusCode::NOT_FOUND, "{m} {uri}");
+        let v: Value = serde_json::from_slice(&body).unwrap();
+        assert!(v["error"].as_str().unwrap().contains("42"), "{v}");
+    }
+    let (st, _) = call_json(
+        &s,
+        Method::POST,
+        "/api/sessions/42/track",
+        json!({"frame": 1, "box": [1, 1, 5, 5]}),
+    )
+    .await;
+    assert_eq!(st, StatusCode::NOT_FOUND);
+}
+
+#[tokio::test]
+async fn uploads_are_capped_checked_and_removed_at_exit() {
+    let s = server(1000);
+    let uploads = s.state.uploads_dir().to_path_buf();
+    assert!(uploads.is_dir());
+    let (st, body) = call(
+        &s,
+        Method::PUT,
+        "/api/upload?name=big.mp4",
+        Body::from(vec![0u8; 5000]),
+    )
+    .await;
+    assert_eq!(
+        st,
+        StatusCode::PAYLOAD_TOO_LARGE,
+        "{}",
+        String::from_utf8_lossy(&body)
+    );
+    // A corrupt video (or one this build cannot decode) is a clear error, and is not kept.
+    let (st, body) = call(
+        &s,
+        Method::PUT,
+        "/api/upload?name=../../clip.mp4",
+        Body::from(vec![7u8; 600]),
+    )
+    .await;
+    assert_eq!(st, StatusCode::UNPROCESSABLE_ENTITY);
+    let msg = String::from_utf8_lossy(&body).into_owned();
+    assert!(msg.contains("clip.mp4"), "{msg}");
+    assert_eq!(std::fs::read_dir(&uploads).unwrap().count(), 0);
+    let (st, _) = call(
+        &s,
+        Method::PUT,
+        "/api/upload?name=notes.txt",
+        Body::from("x"),
+    )
+    .await;
+    assert_eq!(st, StatusCode::UNPROCESSABLE_ENTITY);
+    s.state.close();
+    assert!(!uploads.exists());
+}
+
+#[tokio::test]
+async fn tracked_and_re_initialised_boxes_equal_amcf_tracks() {
+    let s = server(1 << 20);
+    let (st, v) = call_json(
+        &s,
+        Method::POST,
+        "/api/sessions",
+        json!({"path": "seqs/square"}),
+    )
+    .await;
+    assert_eq!(st, StatusCode::OK, "{v}");
+    let id = v["id"].as_u64().unwrap();
+    assert_eq!(
+        (v["frames"].as_u64(), v["width"].as_u64()),
+        (Some(12), Some(96))
+    );
+    assert_eq!(v["groundtruth"][0], json!([31.0, 27.0, 16.0, 16.0]));
+    let (st, png) = call(
+        &s,
+        Method::GET,
+        &format!("/api/sessions/{id}/frames/3"),
+        Body::empty(),
+    )
+    .await;
+    assert_eq!(st, StatusCode::OK);
+    assert!(png.starts_with(b"\x89PNG"));
+    let (st, _) = call(
+        &s,
+        Method::GET,
+        &format!("/api/sessions/{id}/frames/13"),
+        Body::empty(),
+    )
+    .await;
+    assert_eq!(st, StatusCode::NOT_FOUND);
+
+    // Bad requests.
+    for bad in [
+        json!({"frame": 0, "box": [31, 27, 16, 16]}),
+        json!({"frame": 13, "box": [31, 27, 16, 16]}),
+        json!({"frame": 1, "box": [31, 27, 0, 16]}),
+        json!({"frame": 1, "box": [31, 27, 16, 16], "preset": "fast"}),
+    ] {
+        let (st, v) = call_json(&s, Method::POST, &format!("/api/sessions/{id}/track"), bad).await;
+        assert_eq!(st, StatusCode::BAD_REQUEST, "{v}");
+    }
+
+    let init = BBox::new(31.0, 27.0, 16.0, 16.0);
+    let (st, _) = call_json(
+        &s,
+        Method::POST,
+        &format!("/api/sessions/{id}/track"),
+        json!({"frame": 1, "box": [31, 27, 16, 16], "preset": "uavdt"}),
+    )
+    .await;
+    assert_eq!(st, StatusCode::OK);
+    let v = wait_done(&s, id).await;
+    assert_eq!(v["status"]["tracked"], 12);
+    assert!(v["results"][5]["iou"].as_f64().unwrap() > 0.5);
+    let dir = s.root.join("seqs/square");
+    let (_, txt) = call(
+        &s,
+        Method::GET,
+        &format!("/api/sessions/{id}/export?format=txt"),
+        Body::empty(),
+    )
+    .await;
+    let rows: Vec<String> = String::from_utf8(txt)
+        .unwrap()
+        .lines()
+        .map(str::to_string)
+        .collect();
+    assert_eq!(rows, cli_rows(&dir, 1, init));
+
+    // Re-initialise at frame 7 with another box: frames 1-6 stay, 7-12 are the new run.
+    let again = BBox::new(44.0, 26.0, 17.0, 17.0);
+    let (st, _) = call_json(
+        &s,
+        Method::POST,
+        &format!("/api/sessions/{id}/track"),
+        json!({"frame": 7, "box": [44, 26, 17, 17]}),
+    )
+    .await;
+    assert_eq!(st, StatusCode::OK);
+    wait_done(&s, id).await;
+    let (_, txt) = call(
+        &s,
+        Method::GET,
+        &format!("/api/sessions/{id}/export?format=txt"),
+        Body::empty(),
+    )
+    .await;
+    let after: Vec<String> = String::from_utf8(txt)
+        .unwrap()
+        .lines()
+        .map(str::to_string)
+        .collect();
+    assert_eq!(after[..6], rows[..6]);
+    assert_eq!(after[6..], cli_rows(&dir, 7, again)[..]);
+
+    let (_, csv) = call(
+        &s,
+        Method::GET,
+        &format!("/api/sessions/{id}/export?format=csv"),
+        Body::empty(),
+    )
+    .await;
+    let csv = String::from_utf8(csv).unwrap();
+    assert!(
+        csv.starts_with("frame,x,y,w,h,confidence,state\n1,31,27,16,16,1,tracking\n"),
+        "{csv}"
+    );
+    assert_eq!(csv.lines().count(), 13);
+    let (_, j) = get_json(&s, &format!("/api/sessions/{id}/export?format=json")).await;
+    assert_eq!(j["frames"].as_array().unwrap().len(), 12);
+    let (st, _) = get_json(&s, &format!("/api/sessions/{id}/export?format=xml")).await;
+    assert_eq!(st, StatusCode::BAD_REQUEST);
+
+    // Closing frees it.
+    assert_eq!(s.state.sessions().len(), 1);
+    let (st, _) = call(
+        &s,
+        Method::DELETE,
+        &format!("/api/sessions/{id}"),
+        Body::empty(),
+    )
+    .await;
+    assert_eq!(st, StatusCode::NO_CONTENT);
+    assert!(s.state.sessions().is_empty());
+}
+
+#[tokio::test]
+async fn the_page_is_served_from_the_binary() {
+    let s = server(1 << 20);
+    for (uri, needle) in [
+        ("/", "<canvas id=\"canvas\""),
+        ("/app.js", "EventSource"),
+        ("/app.css", "canvas"),
+    ] {
+        let (st, body) = call(&s, Method::GET, uri, Body::empty()).await;
+        assert_eq!(st, StatusCode::OK);
+        let text = String::from_utf8(body).unwrap();
+        assert!(text.contains(needle), "{uri}");
+        // Nothing from elsewhere: the page works offline.
+        assert!(
+            !text.contains("http://") && !text.contains("https://"),
+            "{uri}"
+        );
+    }
+}
