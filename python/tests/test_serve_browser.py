@@ -1,7 +1,7 @@
 """`amcf serve` in a real browser (headless Chromium through chromedriver and selenium): open a
 shared sequence, draw the box with the mouse, track, export, and compare the exported boxes with
 `amcf track`; then scrub to a frame, draw a new box there, re-track, and compare the boxes from
-that frame on with `amcf track --start N --init BOX`. Screenshots of the main states are saved
+that frame on with `amcf track --start N --init BOX`; the GIF export downloads. Screenshots of the main states are saved
 (in $AMCF_SCREENSHOTS if set, else in the test's temporary folder)."""
 
 from __future__ import annotations
@@ -133,6 +133,10 @@ def test_draw_track_export_and_reinit_in_a_browser(browser, server, cli, tmp_pat
     d.find_element(By.ID, "export-txt").click()
     first = _download(d, before).read_text().splitlines()
     assert first == _track_cli(cli, root / "Couple", box)
+    before = set(d.downloads.iterdir())
+    d.find_element(By.ID, "export-gif").click()
+    gif = _download(d, before)
+    assert gif.name == "Couple.gif" and gif.read_bytes()[:6] == b"GIF89a"
 
     # Scrub to frame 60, draw another box there and track again from it.
     d.execute_script("const s = document.getElementById('scrub'); s.value = 60;"

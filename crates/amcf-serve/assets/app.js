@@ -314,6 +314,30 @@ $("cancel").onclick = async () => {
   catch (err) { showError(err.message); }
 };
 
+// The rendered exports take a while: fetched here, so that an error shows on the page.
+for (const id of ["export-gif", "export-mp4"]) {
+  $(id).onclick = async () => {
+    if (!state.session) return;
+    const fmt = $(id).dataset.format;
+    $("render-progress").textContent = "rendering " + fmt.toUpperCase() + "...";
+    try {
+      const r = await fetch("/api/sessions/" + state.session.id + "/export?format=" + fmt);
+      if (!r.ok) throw new Error((await r.json()).error || r.statusText);
+      const a = document.createElement("a");
+      a.href = URL.createObjectURL(await r.blob());
+      a.download = state.session.name + "." + fmt;
+      document.body.append(a);
+      a.click();
+      a.remove();
+      $("render-progress").textContent = "";
+      showError("");
+    } catch (err) {
+      $("render-progress").textContent = "";
+      showError(err.message);
+    }
+  };
+}
+
 window.addEventListener("beforeunload", () => {
   if (state.session) fetch("/api/sessions/" + state.session.id, { method: "DELETE", keepalive: true });
 });
@@ -334,13 +358,13 @@ function drawTimeline() {
     t.fillStyle = STATE_COLOURS[r.state];
     t.fillRect(x(i + 1) - W / n / 2, H - 6, Math.max(1, W / n), 6);
   }
-  const line = (key, colour) => {
+  const line = (key, colour, scale = 1) => {
     t.strokeStyle = colour;
     t.beginPath();
     let pen = false;
     for (let i = 0; i < state.results.length; i++) {
       const r = state.results[i];
-      const v = r ? r[key] : null;
+      const v = r && r[key] !== null && r[key] !== undefined ? r[key] / scale : null;
       if (v === null || v === undefined) { pen = false; continue; }
       const y = (H - 10) * (1 - Math.max(0, Math.min(1, v)));
       if (pen) t.lineTo(x(i + 1), y); else t.moveTo(x(i + 1), y);
@@ -350,6 +374,7 @@ function drawTimeline() {
   };
   line("confidence", "#3fb8e8");
   line("iou", "#7bd67b");
+  line("centre_error", "#c08cff", 50);
   t.strokeStyle = "#fff";
   t.beginPath();
   t.moveTo(x(state.frame), 0);

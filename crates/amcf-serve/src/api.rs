@@ -11,7 +11,7 @@
 //! | `POST /api/sessions/{id}/track` `{"frame": n, "box": [x,y,w,h], "preset": P}` | tracks from frame `n` with the box (a re-initialisation when results exist) |
 //! | `POST /api/sessions/{id}/cancel` | stops tracking |
 //! | `GET /api/sessions/{id}/events` | server-sent events: `results` with the frames changed, `status` |
-//! | `GET /api/sessions/{id}/export?format=txt\|csv\|json` | the boxes |
+//! | `GET /api/sessions/{id}/export?format=txt\|csv\|json\|gif\|mp4` | the boxes, or the frames with them drawn |
 //! | `DELETE /api/sessions/{id}` | closes the session and frees its tracker |
 
 use std::convert::Infallible;
@@ -501,12 +501,46 @@ async fn export(
     Query(q): Query<ExportQuery>,
 ) -> Result<Response, ServeError> {
     let session = s.inner.sessions.get(id)?;
+    let stem = safe_name(&session.name);
+    if let Some(ext @ ("gif" | "mp4")) = q.format.as_deref() {
+        let out = s.inner.uploads_dir.join(format!(
+            "render-{}-{}.{ext}",
+            session.id,
+            s.inner.sessions.next_id()
+        ));
+        let bytes = {
+            let out = out.clone();
+            tokio::task::spawn_blocking(move || -> Result<Vec<u8>, ServeError> {
+                let r = session.render(&out).and_then(|()| {
+                    std::fs::read(&out).map_err(|e| ServeError::Internal(e.to_string()))
+                });
+                let _ = std::fs::remove_file(&out);
+                r
+            })
+            .await
+            .map_err(|e| ServeError::Internal(e.to_string()))??
+        };
+        let kind = if ext == "gif" {
+            "image/gif"
+        } else {
+            "video/mp4"
+        };
+        let disposition = HeaderValue::from_str(&format!("attachment; filename=\"{stem}.{ext}\""))
+            .map_err(|e| ServeError::Internal(e.to_string()))?;
+        return Ok((
+            [
+                (header::CONTENT_TYPE, HeaderValue::from_static(kind)),
+                (header::CONTENT_DISPOSITION, disposition),
+            ],
+            Body::from(bytes),
+        )
+            .into_response());
+    }
     let results = session.results_now();
     let last = results.iter().rposition(Option::is_some).ok_or_else(|| {
         ServeError::NotFound("nothing tracked yet: draw a box and track first".into())
     })?;
     let rows = &results[..=last];
-    let stem = safe_name(&session.name);
     let (body, kind, ext) = match q.format.as_deref().unwrap_or("txt") {
         "txt" | "otb" => {
             // One OTB row per frame from frame 1; frames without a result are NaN rows.
@@ -533,7 +567,7 @@ async fn export(
         }
         other => {
             return Err(ServeError::BadRequest(format!(
-                "format {other:?}: expected txt, csv or json"
+                "format {other:?}: expected txt, csv, json, gif or mp4"
             )))
         }
     };

@@ -15,8 +15,10 @@ use std::time::Instant;
 use amcf::{Params, Preset, TrackState};
 use amcf_eval::frames::FrameSelection;
 use amcf_eval::metrics::{centre_error, iou, BBox};
+use amcf_eval::render::Overlay;
 use amcf_eval::runner::Session as RunSession;
 use amcf_eval::source::Input;
+use amcf_eval::video::{annotate, FrameSink, RenderKind};
 use serde::Serialize;
 use tokio::sync::watch;
 
@@ -168,6 +170,52 @@ impl Session {
         )
         .map_err(|e| ServeError::Internal(e.to_string()))?;
         Ok(out)
+    }
+
+    /// Renders the frames from the first to the last tracked one, with the boxes, the ground
+    /// truth, the frame number, the confidence and the state drawn as `amcf track --render`
+    /// draws them, into `out` (`.gif`, or `.mp4` with the video feature).
+    pub fn render(&self, out: &Path) -> Result<(), ServeError> {
+        let results = self.results_now();
+        let first = results.iter().position(Option::is_some);
+        let last = results.iter().rposition(Option::is_some);
+        let (Some(first), Some(last)) = (first, last) else {
+            return Err(ServeError::NotFound(
+                "nothing tracked yet: draw a box and track first".into(),
+            ));
+        };
+        RenderKind::supported(out)?;
+        let sel = FrameSelection::new(first + 1, Some(last + 1), 1)?;
+        let mut sink: Option<FrameSink> = None;
+        for frame in self.input.frames(sel, PREFETCH)? {
+            let frame = frame?;
+            let number = frame.number;
+            let r = results.get(number - 1).copied().flatten();
+            let overlay = Overlay {
+                frame: number,
+                truth: self
+                    .groundtruth
+                    .as_ref()
+                    .and_then(|g| g.get(number - 1))
+                    .filter(|b| !b.has_nan())
+                    .map(BBox::to_array),
+                track: r.map(|r| r.bbox),
+                confidence: r.map(|r| r.confidence),
+                state: r.map(|r| state_of(r.state)),
+            };
+            let img = annotate(frame.frame, &overlay);
+            if sink.is_none() {
+                let fps = self.input.frame_rate.unwrap_or(25.0);
+                sink = Some(FrameSink::create(out, img.width, img.height, fps)?);
+            }
+            if let Some(s) = sink.as_mut() {
+                s.push(number, &img)?;
+            }
+        }
+        match sink {
+            Some(s) => Ok(s.finish()?),
+            None => Err(ServeError::NotFound("no frame to render".into())),
+        }
     }
 
     /// A receiver that wakes up on every change of the results.
@@ -351,6 +399,14 @@ pub fn state_name(s: TrackState) -> &'static str {
         TrackState::Tracking => "tracking",
         TrackState::Uncertain => "uncertain",
         TrackState::Lost => "lost",
+    }
+}
+
+fn state_of(name: &str) -> TrackState {
+    match name {
+        "lost" => TrackState::Lost,
+        "uncertain" => TrackState::Uncertain,
+        _ => TrackState::Tracking,
     }
 }
 

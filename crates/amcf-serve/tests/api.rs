@@ -349,6 +349,34 @@ async fn tracked_and_re_initialised_boxes_equal_amcf_tracks() {
     let (st, _) = get_json(&s, &format!("/api/sessions/{id}/export?format=xml")).await;
     assert_eq!(st, StatusCode::BAD_REQUEST);
 
+    // The frames with the boxes drawn.
+    let (st, gif) = call(
+        &s,
+        Method::GET,
+        &format!("/api/sessions/{id}/export?format=gif"),
+        Body::empty(),
+    )
+    .await;
+    assert_eq!(st, StatusCode::OK);
+    assert!(gif.starts_with(b"GIF89a"));
+    let frames = image::codecs::gif::GifDecoder::new(std::io::Cursor::new(&gif)).unwrap();
+    assert_eq!(image::AnimationDecoder::into_frames(frames).count(), 12);
+    let (st, mp4) = call(
+        &s,
+        Method::GET,
+        &format!("/api/sessions/{id}/export?format=mp4"),
+        Body::empty(),
+    )
+    .await;
+    if cfg!(feature = "video") {
+        assert_eq!(st, StatusCode::OK);
+        assert!(mp4.len() > 100);
+    } else {
+        assert_eq!(st, StatusCode::UNPROCESSABLE_ENTITY);
+        assert!(String::from_utf8_lossy(&mp4).contains("video"));
+    }
+    assert_eq!(std::fs::read_dir(s.state.uploads_dir()).unwrap().count(), 0);
+
     // Closing frees it.
     assert_eq!(s.state.sessions().len(), 1);
     let (st, _) = call(
@@ -380,4 +408,72 @@ async fn the_page_is_served_from_the_binary() {
             "{uri}"
         );
     }
+}
+
+/// An uploaded video: opened, its frames served, tracked to the boxes `amcf track VIDEO` gives.
+#[cfg(feature = "video")]
+#[tokio::test]
+async fn an_uploaded_video_tracks_like_amcf_track() {
+    let s = server(1 << 24);
+    let dir = tempfile::tempdir().unwrap();
+    let clip = dir.path().join("square.mp4");
+    {
+        let seq = amcf_eval::dataset::Sequence::open(&s.root.join("seqs/square")).unwrap();
+        let mut sink = amcf_eval::video::FrameSink::create(&clip, 96, 72, 25.0).unwrap();
+        for k in 0..seq.len() {
+            let f = seq.load_frame(k).unwrap();
+            let rgb = amcf_eval::render::RgbFrame::from_raw(96, 72, f.into_data()).unwrap();
+            sink.push(k + 1, &rgb).unwrap();
+        }
+        sink.finish().unwrap();
+    }
+    let bytes = std::fs::read(&clip).unwrap();
+    let (st, body) = call(
+        &s,
+        Method::PUT,
+        "/api/upload?name=square.mp4",
+        Body::from(bytes),
+    )
+    .await;
+    assert_eq!(st, StatusCode::OK, "{}", String::from_utf8_lossy(&body));
+    let v: Value = serde_json::from_slice(&body).unwrap();
+    let id = v["id"].as_u64().unwrap();
+    assert_eq!(
+        (v["frames"].as_u64(), v["width"].as_u64()),
+        (Some(12), Some(96))
+    );
+    let (st, png) = call(
+        &s,
+        Method::GET,
+        &format!("/api/sessions/{id}/frames/4"),
+        Body::empty(),
+    )
+    .await;
+    assert_eq!(st, StatusCode::OK);
+    assert!(png.starts_with(b"\x89PNG"));
+    let (st, _) = call_json(
+        &s,
+        Method::POST,
+        &format!("/api/sessions/{id}/track"),
+        json!({"frame": 1, "box": [31, 27, 16, 16]}),
+    )
+    .await;
+    assert_eq!(st, StatusCode::OK);
+    wait_done(&s, id).await;
+    let (_, txt) = call(
+        &s,
+        Method::GET,
+        &format!("/api/sessions/{id}/export?format=txt"),
+        Body::empty(),
+    )
+    .await;
+    let rows: Vec<String> = String::from_utf8(txt)
+        .unwrap()
+        .lines()
+        .map(str::to_string)
+        .collect();
+    assert_eq!(rows, cli_rows(&clip, 1, BBox::new(31.0, 27.0, 16.0, 16.0)));
+    let uploads = s.state.uploads_dir().to_path_buf();
+    s.state.close();
+    assert!(!uploads.exists());
 }
