@@ -1,7 +1,8 @@
 """`amcf serve` in a real browser (headless Chromium through chromedriver and selenium): open a
 shared sequence, draw the box with the mouse, track, export, and compare the exported boxes with
 `amcf track`; then scrub to a frame, draw a new box there, re-track, and compare the boxes from
-that frame on with `amcf track --start N --init BOX`; the GIF export downloads. Screenshots of the main states are saved
+that frame on with `amcf track --start N --init BOX`; add a second target and compare its
+boxes too; the GIF export downloads. Screenshots of the main states are saved
 (in $AMCF_SCREENSHOTS if set, else in the test's temporary folder)."""
 
 from __future__ import annotations
@@ -155,3 +156,26 @@ def test_draw_track_export_and_reinit_in_a_browser(browser, server, cli, tmp_pat
     assert second[:59] == first[:59]
     assert second[59:] == _track_cli(cli, root / "Couple", box2, start=60)
     assert len(second) == 140
+
+    # A second target from frame 1, tracked beside the first.
+    d.find_element(By.ID, "new-target").click()
+    d.execute_script("const s = document.getElementById('scrub'); s.value = 1;"
+                     "s.dispatchEvent(new Event('input'));")
+    _wait(d, lambda d: d.find_element(By.ID, "frame-label").text == "1 / 140", what="frame 1")
+    _drag(d, canvas, (250, 60), (280, 100))
+    box3 = d.find_element(By.ID, "box").get_attribute("value")
+    assert box3 == "251,61,30,40", box3
+    d.find_element(By.ID, "track").click()
+    _wait(d, lambda d: d.find_element(By.ID, "status").text == "done"
+          and d.find_element(By.ID, "frame-label").text == "140 / 140", what="target 2")
+    assert len(d.find_elements(By.CSS_SELECTOR, "#targets li")) == 2
+    d.save_screenshot(str(shots / "serve-targets.png"))
+    before = set(d.downloads.iterdir())
+    d.find_element(By.ID, "export-txt").click()
+    third = _download(d, before).read_text().splitlines()
+    assert third == _track_cli(cli, root / "Couple", box3)
+    # The first target is unchanged.
+    d.find_element(By.CSS_SELECTOR, '#targets li[data-target="1"]').click()
+    before = set(d.downloads.iterdir())
+    d.find_element(By.ID, "export-txt").click()
+    assert _download(d, before).read_text().splitlines() == second

@@ -8,8 +8,8 @@ const timeline = $("timeline");
 
 const state = {
   session: null,      // the server's session info
-  results: [],        // per frame (index frame-1): {bbox, confidence, state, iou, centre_error} or null
-  status: null,
+  targets: new Map(), // id -> {results: per frame (index frame-1) or null, status}
+  current: 1,         // the selected target: the one Track, the timeline and the .txt export use
   frame: 1,           // the frame shown
   image: null,        // the shown frame's image
   playing: false,
@@ -96,8 +96,9 @@ function useSession(s) {
   if (state.session) api("DELETE", "/api/sessions/" + state.session.id).catch(() => {});
   if (state.events) state.events.close();
   state.session = s;
-  state.results = s.results.slice();
-  state.status = s.status;
+  state.targets = new Map();
+  for (const t of s.targets) state.targets.set(t.id, { results: t.results.slice(), status: t.status });
+  state.current = s.targets.length ? s.targets[0].id : 1;
   state.frame = 1;
   state.drawn = null;
   $("source-name").textContent = s.name + " — " + s.frames + " frames, " + s.width + "×" + s.height;
@@ -110,42 +111,118 @@ function useSession(s) {
   canvas.height = s.height;
   const gt = s.groundtruth && s.groundtruth[0];
   $("box").value = gt ? gt.join(",") : "";
-  for (const f of ["txt", "csv", "json"]) {
-    $("export-" + f).href = "/api/sessions/" + s.id + "/export?format=" + f;
-  }
+  setExportLinks();
   state.events = new EventSource("/api/sessions/" + s.id + "/events");
   state.events.addEventListener("results", (ev) => onResults(JSON.parse(ev.data)));
   showError("");
   showFrame(1);
+  updateTargets();
   updateStatus();
 }
+
+function setExportLinks() {
+  if (!state.session) return;
+  const base = "/api/sessions/" + state.session.id + "/export?format=";
+  $("export-txt").href = base + "txt&target=" + state.current;
+  $("export-txt").download = state.session.name + "_target" + state.current + ".txt";
+  $("export-csv").href = base + "csv";
+  $("export-json").href = base + "json";
+}
+
+function target(id) {
+  if (!state.targets.has(id)) state.targets.set(id, { results: [], status: null });
+  return state.targets.get(id);
+}
+
+function current() { return state.targets.get(state.current) || { results: [], status: null }; }
+
+const TARGET_COLOURS = ["#3fb8e8", "#ff7f50", "#b388ff", "#ffd54f", "#4dd0e1", "#f06292", "#aed581", "#90a4ae"];
+function colourOf(id) { return TARGET_COLOURS[(id - 1) % TARGET_COLOURS.length]; }
+
+function updateTargets() {
+  const list = $("targets");
+  list.textContent = "";
+  const ids = [...new Set([...state.targets.keys(), state.current])].sort((a, b) => a - b);
+  for (const id of ids) {
+    const t = state.targets.get(id);
+    const li = document.createElement("li");
+    li.dataset.target = id;
+    if (id === state.current) li.className = "selected";
+    const sw = document.createElement("span");
+    sw.className = "swatch";
+    sw.style.background = colourOf(id);
+    const label = document.createElement("span");
+    const st = t && t.status;
+    label.textContent = "target " + id + (st ? (st.running ? " — tracking" : " — " + st.tracked + " frames") : " — draw its box");
+    li.append(sw, label);
+    if (t) {
+      const rm = document.createElement("button");
+      rm.className = "remove";
+      rm.textContent = "×";
+      rm.title = "remove target " + id;
+      rm.onclick = async (ev) => {
+        ev.stopPropagation();
+        try { await api("DELETE", "/api/sessions/" + state.session.id + "/targets/" + id); }
+        catch (err) { showError(err.message); }
+      };
+      li.append(rm);
+    }
+    li.onclick = () => selectTarget(id);
+    list.append(li);
+  }
+}
+
+function selectTarget(id) {
+  state.current = id;
+  state.drawn = null;
+  const r = current().results[state.frame - 1];
+  if (r) $("box").value = r.bbox.map((v) => +v.toFixed(2)).join(",");
+  setExportLinks();
+  updateTargets();
+  updateStatus();
+  draw();
+}
+
+$("new-target").onclick = () => {
+  if (!state.session) return;
+  const ids = [...state.targets.keys(), state.current];
+  selectTarget(Math.max(...ids) + 1);
+  $("box").value = "";
+};
 
 // ---- results as they stream in -----------------------------------------------------------
 
 function onResults(msg) {
+  for (const id of msg.removed) state.targets.delete(id);
   for (const c of msg.changes) {
-    while (state.results.length < c.frame) state.results.push(null);
-    state.results[c.frame - 1] = c.result;
+    const t = target(c.target);
+    while (t.results.length < c.frame) t.results.push(null);
+    t.results[c.frame - 1] = c.result;
   }
-  state.status = msg.status;
-  if (msg.status.error) showError(msg.status.error);
+  for (const [id, st] of Object.entries(msg.targets)) {
+    target(Number(id)).status = st;
+    if (st.error) showError("target " + id + ": " + st.error);
+  }
+  const st = current().status;
   if (state.follow) {
     const last = lastTracked();
     if (last && last !== state.frame) showFrame(last);
-    if (!msg.status.running) state.follow = false;
+    if (!(st && st.running)) state.follow = false;
   } else {
     draw();
   }
+  updateTargets();
   updateStatus();
 }
 
 function lastTracked() {
-  for (let i = state.results.length - 1; i >= 0; i--) if (state.results[i]) return i + 1;
+  const r = current().results;
+  for (let i = r.length - 1; i >= 0; i--) if (r[i]) return i + 1;
   return 0;
 }
 
 function updateStatus() {
-  const s = state.status || { tracked: 0, running: false, fps: 0 };
+  const s = current().status || { tracked: 0, running: false, fps: 0 };
   const n = state.session ? state.session.frames : 1;
   $("progress").max = n;
   $("progress").value = s.tracked;
@@ -157,7 +234,7 @@ function updateStatus() {
 }
 
 function showScores() {
-  const done = state.results.filter((r) => r && r.iou !== null && r.iou !== undefined);
+  const done = current().results.filter((r) => r && r.iou !== null && r.iou !== undefined);
   if (!done.length) { $("scores").textContent = ""; return; }
   const mean = done.reduce((a, r) => a + r.iou, 0) / done.length;
   const p20 = done.filter((r) => r.centre_error <= 20).length / done.length;
@@ -191,9 +268,10 @@ function showFrame(n) {
 
 function step() {
   if (!state.playing) return;
-  const last = state.status && state.status.running ? lastTracked() : state.session.frames;
+  const st = current().status;
+  const last = st && st.running ? lastTracked() : state.session.frames;
   if (state.frame >= last) {
-    if (!(state.status && state.status.running)) setPlaying(false);
+    if (!(st && st.running)) setPlaying(false);
     else setTimeout(() => step(), 33);
     return;
   }
@@ -236,9 +314,17 @@ function draw() {
   if (!s) return;
   const gt = s.groundtruth && s.groundtruth[state.frame - 1];
   if (gt) strokeBox(gt, "#7bd67b", true);
-  const r = state.results[state.frame - 1];
+  const several = state.targets.size > 1;
+  for (const [id, t] of state.targets) {
+    const o = t.results[state.frame - 1];
+    if (!o || id === state.current) continue;
+    strokeBox(o.bbox, colourOf(id), o.state !== "tracking");
+    if (several) label(o.bbox, String(id), colourOf(id));
+  }
+  const r = current().results[state.frame - 1];
   if (r) {
-    strokeBox(r.bbox, r.state === "tracking" ? "#3fb8e8" : STATE_COLOURS[r.state]);
+    strokeBox(r.bbox, r.state === "tracking" ? colourOf(state.current) : STATE_COLOURS[r.state]);
+    if (several) label(r.bbox, String(state.current), colourOf(state.current));
     ctx.save();
     ctx.font = Math.max(14, canvas.width / 50) + "px sans-serif";
     ctx.fillStyle = "rgba(0,0,0,0.6)";
@@ -249,6 +335,18 @@ function draw() {
     ctx.restore();
   }
   if (state.drawn) strokeBox(state.drawn, "#ff40ff", false);
+}
+
+function label(b, text, colour) {
+  ctx.save();
+  const px = Math.max(11, canvas.width / 60);
+  ctx.font = px + "px sans-serif";
+  ctx.fillStyle = colour;
+  const w = ctx.measureText(text).width + 6;
+  ctx.fillRect(b[0] - 1, Math.max(0, b[1] - 1 - px - 4), w, px + 4);
+  ctx.fillStyle = "#000";
+  ctx.fillText(text, b[0] + 2, Math.max(px, b[1] - 4));
+  ctx.restore();
 }
 
 function imagePoint(ev) {
@@ -297,8 +395,9 @@ $("track").onclick = async () => {
   const v = $("box").value.split(/[ ,]+/).filter((t) => t).map(Number);
   if (v.length !== 4 || !v.every(Number.isFinite)) { showError("give the box as x,y,w,h (or draw it)"); return; }
   try {
-    state.status = await api("POST", "/api/sessions/" + state.session.id + "/track",
-      { frame: state.frame, box: v, preset: $("preset").value });
+    const all = await api("POST", "/api/sessions/" + state.session.id + "/track",
+      { frame: state.frame, box: v, preset: $("preset").value, target: state.current });
+    for (const [id, st] of Object.entries(all)) target(Number(id)).status = st;
     state.drawn = null;
     state.follow = true;
     state.playing = false;
@@ -310,7 +409,11 @@ $("track").onclick = async () => {
 
 $("cancel").onclick = async () => {
   if (!state.session) return;
-  try { state.status = await api("POST", "/api/sessions/" + state.session.id + "/cancel"); updateStatus(); }
+  try {
+    const all = await api("POST", "/api/sessions/" + state.session.id + "/cancel?target=" + state.current);
+    for (const [id, st] of Object.entries(all)) target(Number(id)).status = st;
+    updateStatus();
+  }
   catch (err) { showError(err.message); }
 };
 
@@ -352,8 +455,9 @@ function drawTimeline() {
   if (!s) return;
   const n = s.frames;
   const x = (f) => (f - 0.5) * W / n;
-  for (let i = 0; i < state.results.length; i++) {
-    const r = state.results[i];
+  const results = current().results;
+  for (let i = 0; i < results.length; i++) {
+    const r = results[i];
     if (!r) continue;
     t.fillStyle = STATE_COLOURS[r.state];
     t.fillRect(x(i + 1) - W / n / 2, H - 6, Math.max(1, W / n), 6);
@@ -362,8 +466,8 @@ function drawTimeline() {
     t.strokeStyle = colour;
     t.beginPath();
     let pen = false;
-    for (let i = 0; i < state.results.length; i++) {
-      const r = state.results[i];
+    for (let i = 0; i < results.length; i++) {
+      const r = results[i];
       const v = r && r[key] !== null && r[key] !== undefined ? r[key] / scale : null;
       if (v === null || v === undefined) { pen = false; continue; }
       const y = (H - 10) * (1 - Math.max(0, Math.min(1, v)));

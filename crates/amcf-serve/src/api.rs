@@ -6,14 +6,16 @@
 //! | `GET /api/browse?path=REL` | the folders, sequences and videos in a folder under the root |
 //! | `POST /api/sessions` `{"path": REL}` | opens a sequence folder or a video under the root |
 //! | `PUT /api/upload?name=FILE` (body: the file) | uploads a video and opens it |
-//! | `GET /api/sessions/{id}` | the session: frames, size, ground truth, results, status |
+//! | `GET /api/sessions/{id}` | the session: frames, size, ground truth, each target's results and status |
 //! | `GET /api/sessions/{id}/frames/{n}` | frame `n` (1-based) as an image |
-//! | `POST /api/sessions/{id}/track` `{"frame": n, "box": [x,y,w,h], "preset": P}` | tracks from frame `n` with the box (a re-initialisation when results exist) |
-//! | `POST /api/sessions/{id}/cancel` | stops tracking |
-//! | `GET /api/sessions/{id}/events` | server-sent events: `results` with the frames changed, `status` |
-//! | `GET /api/sessions/{id}/export?format=txt\|csv\|json\|gif\|mp4` | the boxes, or the frames with them drawn |
+//! | `POST /api/sessions/{id}/track` `{"frame": n, "box": [x,y,w,h], "preset": P, "target": t}` | tracks target `t` (default 1; a new number adds a target) from frame `n` with the box (a re-initialisation when it has results) |
+//! | `POST /api/sessions/{id}/cancel[?target=t]` | stops tracking (one target, or all) |
+//! | `DELETE /api/sessions/{id}/targets/{t}` | removes a target |
+//! | `GET /api/sessions/{id}/events` | server-sent events: `results` with the frames changed, every target's status and the targets removed |
+//! | `GET /api/sessions/{id}/export?format=txt\|csv\|json\|gif\|mp4[&target=t]` | the boxes (`txt`: of one target), or the frames with them drawn |
 //! | `DELETE /api/sessions/{id}` | closes the session and frees its tracker |
 
+use std::collections::BTreeMap;
 use std::convert::Infallible;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -24,7 +26,7 @@ use axum::extract::{DefaultBodyLimit, Path as UrlPath, Query, Request, State};
 use axum::http::{header, HeaderValue, StatusCode};
 use axum::response::sse::{Event, KeepAlive, Sse};
 use axum::response::{IntoResponse, Response};
-use axum::routing::{get, post, put};
+use axum::routing::{delete, get, post, put};
 use axum::{Json, Router};
 use futures_util::stream::{self, Stream, StreamExt};
 use serde::{Deserialize, Serialize};
@@ -127,6 +129,7 @@ pub fn router(state: AppState) -> Router {
         .route("/api/sessions/{id}/frames/{n}", get(frame))
         .route("/api/sessions/{id}/track", post(track))
         .route("/api/sessions/{id}/cancel", post(cancel))
+        .route("/api/sessions/{id}/targets/{t}", delete(remove_target))
         .route("/api/sessions/{id}/events", get(events))
         .route("/api/sessions/{id}/export", get(export))
         .fallback(|| async { ServeError::NotFound("no such page".into()) })
@@ -229,11 +232,18 @@ struct SessionInfo {
     width: usize,
     height: usize,
     groundtruth: Option<Vec<Option<[f64; 4]>>>,
+    targets: Vec<TargetInfo>,
+}
+
+#[derive(Serialize)]
+struct TargetInfo {
+    id: u32,
     results: Vec<Option<FrameResult>>,
     status: Status,
 }
 
 fn info(s: &Session) -> SessionInfo {
+    let mut statuses = s.statuses();
     SessionInfo {
         id: s.id,
         name: s.name.clone(),
@@ -245,8 +255,17 @@ fn info(s: &Session) -> SessionInfo {
                 .map(|b| (!b.has_nan()).then(|| b.to_array()))
                 .collect()
         }),
-        results: s.results_now(),
-        status: s.status(),
+        targets: s
+            .results_now()
+            .into_iter()
+            .filter_map(|(id, results)| {
+                statuses.remove(&id).map(|status| TargetInfo {
+                    id,
+                    results,
+                    status,
+                })
+            })
+            .collect(),
     }
 }
 
@@ -419,13 +438,15 @@ struct TrackRequest {
     bbox: [f64; 4],
     #[serde(default)]
     preset: Option<String>,
+    #[serde(default)]
+    target: Option<u32>,
 }
 
 async fn track(
     State(s): State<AppState>,
     UrlPath(id): UrlPath<u64>,
     Json(req): Json<TrackRequest>,
-) -> Result<Json<Status>, ServeError> {
+) -> Result<Json<BTreeMap<u32, Status>>, ServeError> {
     let session = s.inner.sessions.get(id)?;
     let preset = match req.preset.as_deref() {
         None | Some("") => Preset::default(),
@@ -435,29 +456,39 @@ async fn track(
     };
     let [x, y, w, h] = req.bbox;
     let init = BBox::new(x, y, w, h);
+    let target = req.target.unwrap_or(1);
     let started = {
         let session = session.clone();
-        tokio::task::spawn_blocking(move || session.start(req.frame, init, preset))
+        tokio::task::spawn_blocking(move || session.start(target, req.frame, init, preset))
             .await
             .map_err(|e| ServeError::Internal(e.to_string()))?
     };
     started?;
-    Ok(Json(session.status()))
+    Ok(Json(session.statuses()))
+}
+
+#[derive(Deserialize)]
+struct TargetQuery {
+    #[serde(default)]
+    target: Option<u32>,
 }
 
 async fn cancel(
     State(s): State<AppState>,
     UrlPath(id): UrlPath<u64>,
-) -> Result<Json<Status>, ServeError> {
+    Query(q): Query<TargetQuery>,
+) -> Result<Json<BTreeMap<u32, Status>>, ServeError> {
     let session = s.inner.sessions.get(id)?;
-    session.cancel();
-    Ok(Json(session.status()))
+    session.cancel(q.target);
+    Ok(Json(session.statuses()))
 }
 
-#[derive(Serialize)]
-struct Change {
-    frame: usize,
-    result: Option<FrameResult>,
+async fn remove_target(
+    State(s): State<AppState>,
+    UrlPath((id, t)): UrlPath<(u64, u32)>,
+) -> Result<StatusCode, ServeError> {
+    s.inner.sessions.get(id)?.remove_target(t)?;
+    Ok(StatusCode::NO_CONTENT)
 }
 
 async fn events(
@@ -476,12 +507,12 @@ async fn events(
                 rx.changed().await.ok()?;
             }
             rx.borrow_and_update();
-            let (changes, version, status) = session.changes_since(seen);
-            let changes: Vec<Change> = changes
-                .into_iter()
-                .map(|(frame, result)| Change { frame, result })
-                .collect();
-            let body = serde_json::json!({ "changes": changes, "status": status });
+            let (changes, version, targets, removed) = session.changes_since(seen);
+            let body = serde_json::json!({
+                "changes": changes,
+                "targets": targets,
+                "removed": removed,
+            });
             let event = Event::default().event("results").data(body.to_string());
             Some((Ok(event), (session, rx, version, false)))
         },
@@ -493,6 +524,8 @@ async fn events(
 struct ExportQuery {
     #[serde(default)]
     format: Option<String>,
+    #[serde(default)]
+    target: Option<u32>,
 }
 
 async fn export(
@@ -536,15 +569,31 @@ async fn export(
         )
             .into_response());
     }
-    let results = session.results_now();
-    let last = results.iter().rposition(Option::is_some).ok_or_else(|| {
-        ServeError::NotFound("nothing tracked yet: draw a box and track first".into())
-    })?;
-    let rows = &results[..=last];
+    let mut all = session.results_now();
+    if let Some(t) = q.target {
+        let one = session.target_results(t)?;
+        all = BTreeMap::from([(t, one)]);
+    }
+    if all.values().all(|r| r.iter().all(Option::is_none)) {
+        return Err(ServeError::NotFound(
+            "nothing tracked yet: draw a box and track first".into(),
+        ));
+    }
     let (body, kind, ext) = match q.format.as_deref().unwrap_or("txt") {
         "txt" | "otb" => {
-            // One OTB row per frame from frame 1; frames without a result are NaN rows.
-            let boxes: Vec<BBox> = rows
+            let [(_, rows)]: [(u32, Vec<Option<FrameResult>>); 1] = all
+                .into_iter()
+                .collect::<Vec<_>>()
+                .try_into()
+                .map_err(|_| {
+                    ServeError::BadRequest(
+                        "the session has several targets: give target=N for an OTB file".into(),
+                    )
+                })?;
+            // One OTB row per frame from frame 1 to the last tracked one; frames without a
+            // result are NaN rows.
+            let last = rows.iter().rposition(Option::is_some).unwrap_or(0);
+            let boxes: Vec<BBox> = rows[..=last]
                 .iter()
                 .map(|r| r.map(|r| BBox::from(r.bbox)).unwrap_or(BBox::NAN))
                 .collect();
@@ -553,16 +602,27 @@ async fn export(
             (text, "text/plain; charset=utf-8", "txt")
         }
         "csv" => {
-            let mut text = String::from("frame,x,y,w,h,confidence,state\n");
-            for r in rows.iter().flatten() {
-                let [x, y, w, h] = r.bbox;
-                text += &format!("{},{x},{y},{w},{h},{},{}\n", r.frame, r.confidence, r.state);
+            let mut text = String::from("target,frame,x,y,w,h,confidence,state\n");
+            for (t, rows) in &all {
+                for r in rows.iter().flatten() {
+                    let [x, y, w, h] = r.bbox;
+                    text += &format!(
+                        "{t},{},{x},{y},{w},{h},{},{}\n",
+                        r.frame, r.confidence, r.state
+                    );
+                }
             }
             (text, "text/csv; charset=utf-8", "csv")
         }
         "json" => {
-            let frames: Vec<&FrameResult> = rows.iter().flatten().collect();
-            let body = serde_json::json!({ "name": session.name, "frames": frames });
+            let targets: Vec<serde_json::Value> = all
+                .iter()
+                .map(|(t, rows)| {
+                    let frames: Vec<&FrameResult> = rows.iter().flatten().collect();
+                    serde_json::json!({ "target": t, "frames": frames })
+                })
+                .collect();
+            let body = serde_json::json!({ "name": session.name, "targets": targets });
             (body.to_string(), "application/json", "json")
         }
         other => {

@@ -1,12 +1,13 @@
-//! A session: one source (a sequence folder or an uploaded video) opened by one browser tab, the
-//! boxes tracked in it so far, and the job tracking it.
+//! A session: one source (a sequence folder or an uploaded video) opened by one browser tab, its
+//! targets, the boxes tracked for each so far, and the jobs tracking them.
 //!
-//! A job tracks from a frame with a box to the end of the source, on a blocking thread, as
-//! `amcf track --start N --init BOX` does. Starting another job (a re-initialisation) cancels
-//! the running one and replaces the results from its first frame on; every change bumps a
-//! version, which the event stream follows.
+//! A job tracks one target from a frame with a box to the end of the source, on a thread of its
+//! own, as `amcf track --start N --init BOX` does; targets are independent trackers, as in
+//! [`amcf::MultiTracker`], so several track at once. Starting another job for a target (a
+//! re-initialisation) cancels its running one and replaces its results from the job's first frame
+//! on; every change bumps the session's version, which the event stream follows.
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
@@ -15,10 +16,10 @@ use std::time::Instant;
 use amcf::{Params, Preset, TrackState};
 use amcf_eval::frames::FrameSelection;
 use amcf_eval::metrics::{centre_error, iou, BBox};
-use amcf_eval::render::Overlay;
+use amcf_eval::render::{Overlay, TargetMark, TargetsOverlay};
 use amcf_eval::runner::Session as RunSession;
 use amcf_eval::source::Input;
-use amcf_eval::video::{annotate, FrameSink, RenderKind};
+use amcf_eval::video::{annotate_with, Drawing, FrameSink, RenderKind};
 use serde::Serialize;
 use tokio::sync::watch;
 
@@ -38,13 +39,13 @@ pub struct FrameResult {
     pub confidence: f64,
     /// `tracking`, `uncertain` or `lost`.
     pub state: &'static str,
-    /// Overlap with the ground truth, when the frame has one.
+    /// Overlap with the ground truth, when the frame has one (target 1 only).
     pub iou: Option<f64>,
-    /// Centre distance to the ground truth in pixels, when the frame has one.
+    /// Centre distance to the ground truth in pixels, when the frame has one (target 1 only).
     pub centre_error: Option<f64>,
 }
 
-/// What a session's results look like now (the event stream's and the page's view).
+/// What a target's results look like now (the event stream's and the page's view).
 #[derive(Debug, Clone, Serialize)]
 pub struct Status {
     /// A job is tracking.
@@ -59,18 +60,59 @@ pub struct Status {
     pub preset: Option<String>,
 }
 
+/// Largest number of targets in one session.
+pub const MAX_TARGETS: u32 = 64;
+
 #[derive(Debug, Default)]
-struct Results {
+struct Target {
     frames: Vec<Option<FrameResult>>,
-    /// The version at which each frame was last written or cleared.
+    /// The session version at which each frame was last written or cleared.
     versions: Vec<u64>,
-    version: u64,
     running: bool,
     fps: f64,
     error: Option<String>,
     preset: Option<String>,
     job: u64,
     cancel: Option<Arc<AtomicBool>>,
+}
+
+impl Target {
+    fn stop(&mut self) {
+        if let Some(c) = self.cancel.take() {
+            c.store(true, Ordering::Relaxed);
+        }
+        self.job += 1;
+        self.running = false;
+    }
+
+    fn status(&self) -> Status {
+        Status {
+            running: self.running,
+            tracked: self.frames.iter().filter(|f| f.is_some()).count(),
+            fps: self.fps,
+            error: self.error.clone(),
+            preset: self.preset.clone(),
+        }
+    }
+}
+
+#[derive(Debug, Default)]
+struct Results {
+    version: u64,
+    targets: BTreeMap<u32, Target>,
+    /// Targets removed, and the version at which they were.
+    removed: Vec<(u32, u64)>,
+}
+
+/// A change since a version: a frame of a target written (`Some`) or cleared (`None`).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Change {
+    /// The target.
+    pub target: u32,
+    /// 1-based frame number.
+    pub frame: usize,
+    /// The result, or `None` when it was cleared.
+    pub result: Option<FrameResult>,
 }
 
 /// An opened source and its results.
@@ -172,13 +214,19 @@ impl Session {
         Ok(out)
     }
 
-    /// Renders the frames from the first to the last tracked one, with the boxes, the ground
-    /// truth, the frame number, the confidence and the state drawn as `amcf track --render`
-    /// draws them, into `out` (`.gif`, or `.mp4` with the video feature).
+    /// Renders the frames from the first to the last tracked one as `amcf track --render`
+    /// draws them (one target: its box, the ground truth, the confidence and the state; several:
+    /// each box with its target's number), into `out` (`.gif`, or `.mp4` with the video feature).
     pub fn render(&self, out: &Path) -> Result<(), ServeError> {
         let results = self.results_now();
-        let first = results.iter().position(Option::is_some);
-        let last = results.iter().rposition(Option::is_some);
+        let first = results
+            .values()
+            .filter_map(|r| r.iter().position(Option::is_some))
+            .min();
+        let last = results
+            .values()
+            .filter_map(|r| r.iter().rposition(Option::is_some))
+            .max();
         let (Some(first), Some(last)) = (first, last) else {
             return Err(ServeError::NotFound(
                 "nothing tracked yet: draw a box and track first".into(),
@@ -186,24 +234,42 @@ impl Session {
         };
         RenderKind::supported(out)?;
         let sel = FrameSelection::new(first + 1, Some(last + 1), 1)?;
+        let at = |r: &Vec<Option<FrameResult>>, n: usize| r.get(n - 1).copied().flatten();
         let mut sink: Option<FrameSink> = None;
         for frame in self.input.frames(sel, PREFETCH)? {
             let frame = frame?;
             let number = frame.number;
-            let r = results.get(number - 1).copied().flatten();
-            let overlay = Overlay {
-                frame: number,
-                truth: self
-                    .groundtruth
-                    .as_ref()
-                    .and_then(|g| g.get(number - 1))
-                    .filter(|b| !b.has_nan())
-                    .map(BBox::to_array),
-                track: r.map(|r| r.bbox),
-                confidence: r.map(|r| r.confidence),
-                state: r.map(|r| state_of(r.state)),
+            let drawing = if results.len() == 1 {
+                let r = results.values().next().and_then(|r| at(r, number));
+                Drawing::One(Overlay {
+                    frame: number,
+                    truth: self
+                        .groundtruth
+                        .as_ref()
+                        .and_then(|g| g.get(number - 1))
+                        .filter(|b| !b.has_nan())
+                        .map(BBox::to_array),
+                    track: r.map(|r| r.bbox),
+                    confidence: r.map(|r| r.confidence),
+                    state: r.map(|r| state_of(r.state)),
+                })
+            } else {
+                Drawing::Targets(TargetsOverlay {
+                    frame: number,
+                    targets: results
+                        .iter()
+                        .filter_map(|(&id, r)| {
+                            at(r, number).map(|r| TargetMark {
+                                id: u64::from(id),
+                                track: r.bbox,
+                                confidence: r.confidence,
+                                state: state_of(r.state),
+                            })
+                        })
+                        .collect(),
+                })
             };
-            let img = annotate(frame.frame, &overlay);
+            let img = annotate_with(frame.frame, &drawing);
             if sink.is_none() {
                 let fps = self.input.frame_rate.unwrap_or(25.0);
                 sink = Some(FrameSink::create(out, img.width, img.height, fps)?);
@@ -223,38 +289,72 @@ impl Session {
         self.changed.subscribe()
     }
 
-    /// The results written or cleared after `version` (`None` for a cleared frame), the version
-    /// now, and the status.
-    pub fn changes_since(&self, version: u64) -> (Vec<(usize, Option<FrameResult>)>, u64, Status) {
+    /// What changed after `version`, the version now, every target's status, and the targets
+    /// removed after `version`.
+    pub fn changes_since(
+        &self,
+        version: u64,
+    ) -> (Vec<Change>, u64, BTreeMap<u32, Status>, Vec<u32>) {
         let r = self.results();
-        let changed = r
-            .versions
+        let mut changes = Vec::new();
+        for (&id, t) in &r.targets {
+            for (i, &v) in t.versions.iter().enumerate() {
+                if v > version {
+                    changes.push(Change {
+                        target: id,
+                        frame: i + 1,
+                        result: t.frames[i],
+                    });
+                }
+            }
+        }
+        let removed = r
+            .removed
             .iter()
-            .enumerate()
-            .filter(|(_, &v)| v > version)
-            .map(|(i, _)| (i + 1, r.frames[i]))
+            .filter(|(_, v)| *v > version)
+            .map(|(id, _)| *id)
             .collect();
-        (changed, r.version, status(&r))
+        (changes, r.version, statuses(&r), removed)
     }
 
-    /// The status.
-    pub fn status(&self) -> Status {
-        status(&self.results())
+    /// Every target's status.
+    pub fn statuses(&self) -> BTreeMap<u32, Status> {
+        statuses(&self.results())
     }
 
-    /// Every frame's result so far (`None` where none).
-    pub fn results_now(&self) -> Vec<Option<FrameResult>> {
-        self.results().frames.clone()
+    /// Every target's results so far (`None` where none), by target.
+    pub fn results_now(&self) -> BTreeMap<u32, Vec<Option<FrameResult>>> {
+        self.results()
+            .targets
+            .iter()
+            .map(|(&id, t)| (id, t.frames.clone()))
+            .collect()
     }
 
-    /// Starts tracking from frame `start` (1-based) with `init`, replacing the results from
-    /// `start` on; a running job is cancelled first.
+    /// Target `target`'s results so far.
+    pub fn target_results(&self, target: u32) -> Result<Vec<Option<FrameResult>>, ServeError> {
+        self.results()
+            .targets
+            .get(&target)
+            .map(|t| t.frames.clone())
+            .ok_or_else(|| ServeError::NotFound(format!("no target {target} in this session")))
+    }
+
+    /// Starts tracking `target` (created if new, `1..=MAX_TARGETS`) from frame `start`
+    /// (1-based) with `init`, replacing its results from `start` on; its running job is
+    /// cancelled first.
     pub fn start(
         self: &Arc<Self>,
+        target: u32,
         start: usize,
         init: BBox,
         preset: Preset,
     ) -> Result<(), ServeError> {
+        if !(1..=MAX_TARGETS).contains(&target) {
+            return Err(ServeError::BadRequest(format!(
+                "target {target}: targets are numbered 1 to {MAX_TARGETS}"
+            )));
+        }
         if start == 0 || start > self.frame_count {
             return Err(ServeError::BadRequest(format!(
                 "frame {start} is not a frame of the source (1 to {})",
@@ -272,39 +372,38 @@ impl Session {
         let cancel = Arc::new(AtomicBool::new(false));
         let job = {
             let mut r = self.results();
-            if let Some(c) = r.cancel.take() {
-                c.store(true, Ordering::Relaxed);
-            }
-            r.job += 1;
             r.version += 1;
             let v = r.version;
-            let n = r.frames.len().max(self.frame_count);
-            r.frames.resize(n, None);
-            r.versions.resize(n, 0);
+            let t = r.targets.entry(target).or_default();
+            t.stop();
+            let n = t.frames.len().max(self.frame_count);
+            t.frames.resize(n, None);
+            t.versions.resize(n, 0);
             for i in start - 1..n {
-                if r.frames[i].is_some() {
-                    r.frames[i] = None;
-                    r.versions[i] = v;
+                if t.frames[i].is_some() {
+                    t.frames[i] = None;
+                    t.versions[i] = v;
                 }
             }
-            r.running = true;
-            r.error = None;
-            r.fps = 0.0;
-            r.preset = Some(preset.to_string());
-            r.cancel = Some(cancel.clone());
-            r.job
+            t.running = true;
+            t.error = None;
+            t.fps = 0.0;
+            t.preset = Some(preset.to_string());
+            t.cancel = Some(cancel.clone());
+            t.job
         };
         self.changed.send_modify(|v| *v += 1);
         let me = Arc::clone(self);
         std::thread::Builder::new()
-            .name(format!("amcf-serve-{}", self.id))
-            .spawn(move || me.run(job, frames, &params, init, &cancel))
+            .name(format!("amcf-serve-{}-{target}", self.id))
+            .spawn(move || me.run(target, job, frames, &params, init, &cancel))
             .map_err(|e| ServeError::Internal(format!("cannot start a tracking thread: {e}")))?;
         Ok(())
     }
 
     fn run(
         &self,
+        target: u32,
         job: u64,
         frames: amcf_eval::source::FrameStream,
         params: &Params,
@@ -324,82 +423,86 @@ impl Session {
                 let step = run.track(&frame)?;
                 tracking += t0.elapsed().as_secs_f64();
                 count += 1;
+                // The ground truth is target 1's (a benchmark sequence annotates one target).
                 let gt = self
                     .groundtruth
                     .as_ref()
+                    .filter(|_| target == 1)
                     .and_then(|g| g.get(step.number - 1))
                     .filter(|b| !b.has_nan());
                 let result = FrameResult {
                     frame: step.number,
                     bbox: step.bbox.to_array(),
                     confidence: step.confidence,
-                    state: state_name(step.state),
+                    state: step.state.as_str(),
                     iou: gt.map(|g| iou(&step.bbox, g)),
                     centre_error: gt.map(|g| centre_error(&step.bbox, g)),
                 };
                 {
                     let mut r = self.results();
-                    if r.job != job {
-                        return Ok(());
-                    }
-                    let i = step.number - 1;
-                    if i >= r.frames.len() {
-                        r.frames.resize(i + 1, None);
-                        r.versions.resize(i + 1, 0);
-                    }
                     r.version += 1;
-                    r.frames[i] = Some(result);
-                    r.versions[i] = r.version;
-                    r.fps = count as f64 / tracking.max(1e-9);
+                    let v = r.version;
+                    let Some(t) = r.targets.get_mut(&target).filter(|t| t.job == job) else {
+                        return Ok(());
+                    };
+                    let i = step.number - 1;
+                    if i >= t.frames.len() {
+                        t.frames.resize(i + 1, None);
+                        t.versions.resize(i + 1, 0);
+                    }
+                    t.frames[i] = Some(result);
+                    t.versions[i] = v;
+                    t.fps = count as f64 / tracking.max(1e-9);
                 }
                 self.changed.send_modify(|v| *v += 1);
             }
             Ok(())
         })();
         let mut r = self.results();
-        if r.job == job {
-            r.running = false;
-            r.cancel = None;
-            r.version += 1;
+        r.version += 1;
+        if let Some(t) = r.targets.get_mut(&target).filter(|t| t.job == job) {
+            t.running = false;
+            t.cancel = None;
             if let Err(e) = outcome {
-                r.error = Some(e.to_string());
+                t.error = Some(e.to_string());
             }
         }
         drop(r);
         self.changed.send_modify(|v| *v += 1);
     }
 
-    /// Stops the running job, if any.
-    pub fn cancel(&self) {
+    /// Stops the running job of `target`, or of every target.
+    pub fn cancel(&self, target: Option<u32>) {
         let mut r = self.results();
-        if let Some(c) = r.cancel.take() {
-            c.store(true, Ordering::Relaxed);
-        }
-        r.job += 1;
-        r.running = false;
         r.version += 1;
+        for (id, t) in r.targets.iter_mut() {
+            if target.map_or(true, |t| t == *id) {
+                t.stop();
+            }
+        }
         drop(r);
         self.changed.send_modify(|v| *v += 1);
     }
-}
 
-fn status(r: &Results) -> Status {
-    Status {
-        running: r.running,
-        tracked: r.frames.iter().filter(|f| f.is_some()).count(),
-        fps: r.fps,
-        error: r.error.clone(),
-        preset: r.preset.clone(),
+    /// Removes a target: its job stops and its results go.
+    pub fn remove_target(&self, target: u32) -> Result<(), ServeError> {
+        let mut r = self.results();
+        let mut t = r
+            .targets
+            .remove(&target)
+            .ok_or_else(|| ServeError::NotFound(format!("no target {target} in this session")))?;
+        t.stop();
+        r.version += 1;
+        let v = r.version;
+        r.removed.push((target, v));
+        drop(r);
+        self.changed.send_modify(|v| *v += 1);
+        Ok(())
     }
 }
 
-/// The state's name in results and exports (as `amcf track --state` writes it).
-pub fn state_name(s: TrackState) -> &'static str {
-    match s {
-        TrackState::Tracking => "tracking",
-        TrackState::Uncertain => "uncertain",
-        TrackState::Lost => "lost",
-    }
+fn statuses(r: &Results) -> BTreeMap<u32, Status> {
+    r.targets.iter().map(|(&id, t)| (id, t.status())).collect()
 }
 
 fn state_of(name: &str) -> TrackState {
@@ -447,14 +550,14 @@ impl Sessions {
             .map()
             .remove(&id)
             .ok_or_else(|| ServeError::NotFound(format!("no session {id}")))?;
-        s.cancel();
+        s.cancel(None);
         Ok(())
     }
 
     /// Closes every session.
     pub fn clear(&self) {
         for (_, s) in self.map().drain() {
-            s.cancel();
+            s.cancel(None);
         }
     }
 

@@ -100,7 +100,11 @@ async fn wait_done(s: &Server, id: u64) -> Value {
     for _ in 0..600 {
         let (st, v) = get_json(s, &format!("/api/sessions/{id}")).await;
         assert_eq!(st, StatusCode::OK);
-        if !v["status"]["running"].as_bool().unwrap() {
+        let targets = v["targets"].as_array().unwrap();
+        if targets
+            .iter()
+            .all(|t| !t["status"]["running"].as_bool().unwrap())
+        {
             return v;
         }
         tokio::time::sleep(Duration::from_millis(50)).await;
@@ -288,8 +292,9 @@ async fn tracked_and_re_initialised_boxes_equal_amcf_tracks() {
     .await;
     assert_eq!(st, StatusCode::OK);
     let v = wait_done(&s, id).await;
-    assert_eq!(v["status"]["tracked"], 12);
-    assert!(v["results"][5]["iou"].as_f64().unwrap() > 0.5);
+    assert_eq!(v["targets"][0]["id"], 1);
+    assert_eq!(v["targets"][0]["status"]["tracked"], 12);
+    assert!(v["targets"][0]["results"][5]["iou"].as_f64().unwrap() > 0.5);
     let dir = s.root.join("seqs/square");
     let (_, txt) = call(
         &s,
@@ -340,12 +345,12 @@ async fn tracked_and_re_initialised_boxes_equal_amcf_tracks() {
     .await;
     let csv = String::from_utf8(csv).unwrap();
     assert!(
-        csv.starts_with("frame,x,y,w,h,confidence,state\n1,31,27,16,16,1,tracking\n"),
+        csv.starts_with("target,frame,x,y,w,h,confidence,state\n1,1,31,27,16,16,1,tracking\n"),
         "{csv}"
     );
     assert_eq!(csv.lines().count(), 13);
     let (_, j) = get_json(&s, &format!("/api/sessions/{id}/export?format=json")).await;
-    assert_eq!(j["frames"].as_array().unwrap().len(), 12);
+    assert_eq!(j["targets"][0]["frames"].as_array().unwrap().len(), 12);
     let (st, _) = get_json(&s, &format!("/api/sessions/{id}/export?format=xml")).await;
     assert_eq!(st, StatusCode::BAD_REQUEST);
 
@@ -376,6 +381,95 @@ async fn tracked_and_re_initialised_boxes_equal_amcf_tracks() {
         assert!(String::from_utf8_lossy(&mp4).contains("video"));
     }
     assert_eq!(std::fs::read_dir(s.state.uploads_dir()).unwrap().count(), 0);
+
+    // A second target tracks on its own; the first keeps its boxes.
+    for bad in [0, 65] {
+        let (st, _) = call_json(
+            &s,
+            Method::POST,
+            &format!("/api/sessions/{id}/track"),
+            json!({"frame": 1, "box": [31, 27, 16, 16], "target": bad}),
+        )
+        .await;
+        assert_eq!(st, StatusCode::BAD_REQUEST);
+    }
+    let second = BBox::new(29.0, 25.0, 20.0, 20.0);
+    let (st, _) = call_json(
+        &s,
+        Method::POST,
+        &format!("/api/sessions/{id}/track"),
+        json!({"frame": 3, "box": [29, 25, 20, 20], "target": 2}),
+    )
+    .await;
+    assert_eq!(st, StatusCode::OK);
+    let v = wait_done(&s, id).await;
+    assert_eq!(v["targets"].as_array().unwrap().len(), 2);
+    let (st, _) = get_json(&s, &format!("/api/sessions/{id}/export?format=txt")).await;
+    assert_eq!(st, StatusCode::BAD_REQUEST);
+    let (_, txt) = call(
+        &s,
+        Method::GET,
+        &format!("/api/sessions/{id}/export?format=txt&target=2"),
+        Body::empty(),
+    )
+    .await;
+    let two: Vec<String> = String::from_utf8(txt)
+        .unwrap()
+        .lines()
+        .map(str::to_string)
+        .collect();
+    assert_eq!(two[..2], ["NaN,NaN,NaN,NaN", "NaN,NaN,NaN,NaN"]);
+    assert_eq!(two[2..], cli_rows(&dir, 3, second)[..]);
+    let (_, txt) = call(
+        &s,
+        Method::GET,
+        &format!("/api/sessions/{id}/export?format=txt&target=1"),
+        Body::empty(),
+    )
+    .await;
+    assert_eq!(
+        String::from_utf8(txt).unwrap().lines().collect::<Vec<_>>(),
+        after
+    );
+    let (st, gif) = call(
+        &s,
+        Method::GET,
+        &format!("/api/sessions/{id}/export?format=gif"),
+        Body::empty(),
+    )
+    .await;
+    assert_eq!(st, StatusCode::OK);
+    assert!(gif.starts_with(b"GIF89a"));
+    let (st, _) = call(
+        &s,
+        Method::DELETE,
+        &format!("/api/sessions/{id}/targets/2"),
+        Body::empty(),
+    )
+    .await;
+    assert_eq!(st, StatusCode::NO_CONTENT);
+    let (st, _) = call(
+        &s,
+        Method::DELETE,
+        &format!("/api/sessions/{id}/targets/2"),
+        Body::empty(),
+    )
+    .await;
+    assert_eq!(st, StatusCode::NOT_FOUND);
+    let (st, _) = get_json(
+        &s,
+        &format!("/api/sessions/{id}/export?format=txt&target=2"),
+    )
+    .await;
+    assert_eq!(st, StatusCode::NOT_FOUND);
+    let (st, _) = call(
+        &s,
+        Method::GET,
+        &format!("/api/sessions/{id}/export?format=txt"),
+        Body::empty(),
+    )
+    .await;
+    assert_eq!(st, StatusCode::OK);
 
     // Closing frees it.
     assert_eq!(s.state.sessions().len(), 1);
