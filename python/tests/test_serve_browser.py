@@ -95,6 +95,15 @@ def _download(driver, before: set) -> Path:
     return _wait(driver, new_file, 20, "the export download")
 
 
+def _export_txt(driver) -> list[str]:
+    """Clicks the OTB export and returns the downloaded file's rows."""
+    from selenium.webdriver.common.by import By
+
+    before = set(driver.downloads.iterdir())
+    driver.find_element(By.ID, "export-txt").click()
+    return _download(driver, before).read_text().splitlines()
+
+
 def _track_cli(cli, seq: Path, box: str, start: int = 1) -> list[str]:
     args = [str(cli), "track", str(seq), "--init", box, "--preset", "uavdt"]
     if start > 1:
@@ -130,9 +139,7 @@ def test_draw_track_export_and_reinit_in_a_browser(browser, server, cli, tmp_pat
     assert "mean IoU" in d.find_element(By.ID, "scores").text
     d.save_screenshot(str(shots / "serve-tracked.png"))
 
-    before = set(d.downloads.iterdir())
-    d.find_element(By.ID, "export-txt").click()
-    first = _download(d, before).read_text().splitlines()
+    first = _export_txt(d)
     assert first == _track_cli(cli, root / "Couple", box)
     before = set(d.downloads.iterdir())
     d.find_element(By.ID, "export-gif").click()
@@ -150,9 +157,7 @@ def test_draw_track_export_and_reinit_in_a_browser(browser, server, cli, tmp_pat
     _wait(d, lambda d: d.find_element(By.ID, "status").text == "done"
           and d.find_element(By.ID, "frame-label").text == "140 / 140", what="the re-track")
     d.save_screenshot(str(shots / "serve-reinit.png"))
-    before = set(d.downloads.iterdir())
-    d.find_element(By.ID, "export-txt").click()
-    second = _download(d, before).read_text().splitlines()
+    second = _export_txt(d)
     assert second[:59] == first[:59]
     assert second[59:] == _track_cli(cli, root / "Couple", box2, start=60)
     assert len(second) == 140
@@ -170,12 +175,8 @@ def test_draw_track_export_and_reinit_in_a_browser(browser, server, cli, tmp_pat
           and d.find_element(By.ID, "frame-label").text == "140 / 140", what="target 2")
     assert len(d.find_elements(By.CSS_SELECTOR, "#targets li")) == 2
     d.save_screenshot(str(shots / "serve-targets.png"))
-    before = set(d.downloads.iterdir())
-    d.find_element(By.ID, "export-txt").click()
-    third = _download(d, before).read_text().splitlines()
+    third = _export_txt(d)
     assert third == _track_cli(cli, root / "Couple", box3)
     # The first target is unchanged.
     d.find_element(By.CSS_SELECTOR, '#targets li[data-target="1"]').click()
-    before = set(d.downloads.iterdir())
-    d.find_element(By.ID, "export-txt").click()
-    assert _download(d, before).read_text().splitlines() == second
+    assert _export_txt(d) == second

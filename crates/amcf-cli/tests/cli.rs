@@ -10,20 +10,13 @@ use common::{amcf, assert_clean_failure, stderr};
 fn synthetic_sequence(dir: &Path, frames: usize, gt: bool) {
     let img = dir.join("img");
     std::fs::create_dir_all(&img).unwrap();
-    let (w, h) = (96usize, 72usize);
+    let (w, h) = amcf_testdata::SQUARE_SIZE;
     let mut lines = String::new();
     for k in 0..frames {
-        let mut data: Vec<u8> = (0..w * h * 3).map(|i| (40 + (i * 13) % 37) as u8).collect();
-        let x0 = 30 + 2 * k;
-        for y in 26..42 {
-            for x in x0..x0 + 16 {
-                let p = 3 * (y * w + x);
-                data[p..p + 3].copy_from_slice(&[230, 60 + (x % 7) as u8 * 20, 40]);
-            }
-        }
-        let f = amcf_eval::render::RgbFrame::from_raw(w, h, data).unwrap();
+        let f =
+            amcf_eval::render::RgbFrame::from_raw(w, h, amcf_testdata::square_frame(k)).unwrap();
         amcf_eval::render::write_png(&f, &img.join(format!("{:04}.png", k + 1))).unwrap();
-        lines += &format!("{},27,16,16\n", x0 + 1);
+        lines += &(amcf_testdata::square_box(k) + "\n");
     }
     if gt {
         std::fs::write(dir.join("groundtruth_rect.txt"), lines).unwrap();

@@ -12,22 +12,15 @@ use common::{amcf, stderr};
 /// ground-truth rows (1-based OTB).
 fn square(dir: &Path, n: usize, name: impl Fn(usize) -> String) -> Vec<String> {
     std::fs::create_dir_all(dir).unwrap();
-    let (w, h) = (96usize, 72usize);
-    let mut rows = Vec::new();
-    for k in 0..n {
-        let mut data: Vec<u8> = (0..w * h * 3).map(|i| (40 + (i * 13) % 37) as u8).collect();
-        let x0 = 30 + 2 * k;
-        for y in 26..42 {
-            for x in x0..x0 + 16 {
-                let p = 3 * (y * w + x);
-                data[p..p + 3].copy_from_slice(&[230, 60 + (x % 7) as u8 * 20, 40]);
-            }
-        }
-        let f = amcf_eval::render::RgbFrame::from_raw(w, h, data).unwrap();
-        amcf_eval::render::write_png(&f, &dir.join(name(k + 1))).unwrap();
-        rows.push(format!("{},27,16,16", x0 + 1));
-    }
-    rows
+    let (w, h) = amcf_testdata::SQUARE_SIZE;
+    (0..n)
+        .map(|k| {
+            let f = amcf_eval::render::RgbFrame::from_raw(w, h, amcf_testdata::square_frame(k))
+                .unwrap();
+            amcf_eval::render::write_png(&f, &dir.join(name(k + 1))).unwrap();
+            amcf_testdata::square_box(k)
+        })
+        .collect()
 }
 
 fn lines(path: &Path) -> Vec<String> {

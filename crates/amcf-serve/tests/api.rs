@@ -24,20 +24,13 @@ use amcf_serve::ServeConfig;
 fn square(dir: &Path, frames: usize) {
     let img = dir.join("img");
     std::fs::create_dir_all(&img).unwrap();
-    let (w, h) = (96usize, 72usize);
+    let (w, h) = amcf_testdata::SQUARE_SIZE;
     let mut lines = String::new();
     for k in 0..frames {
-        let mut data: Vec<u8> = (0..w * h * 3).map(|i| (40 + (i * 13) % 37) as u8).collect();
-        let x0 = 30 + 2 * k;
-        for y in 26..42 {
-            for x in x0..x0 + 16 {
-                let p = 3 * (y * w + x);
-                data[p..p + 3].copy_from_slice(&[230, 60 + (x % 7) as u8 * 20, 40]);
-            }
-        }
-        let f = amcf_eval::render::RgbFrame::from_raw(w, h, data).unwrap();
+        let f =
+            amcf_eval::render::RgbFrame::from_raw(w, h, amcf_testdata::square_frame(k)).unwrap();
         amcf_eval::render::write_png(&f, &img.join(format!("{:04}.png", k + 1))).unwrap();
-        lines += &format!("{},27,16,16\n", x0 + 1);
+        lines += &(amcf_testdata::square_box(k) + "\n");
     }
     std::fs::write(dir.join("groundtruth_rect.txt"), lines).unwrap();
 }
@@ -110,6 +103,39 @@ async fn wait_done(s: &Server, id: u64) -> Value {
         tokio::time::sleep(Duration::from_millis(50)).await;
     }
     panic!("tracking did not finish");
+}
+
+/// Tracks with `request` (a track route body), waits for the end, and returns the OTB export's
+/// rows (of `target`, or of the only target).
+async fn track_rows(s: &Server, id: u64, request: Value, target: Option<u32>) -> Vec<String> {
+    let (st, v) = call_json(
+        s,
+        Method::POST,
+        &format!("/api/sessions/{id}/track"),
+        request,
+    )
+    .await;
+    assert_eq!(st, StatusCode::OK, "{v}");
+    wait_done(s, id).await;
+    export_rows(s, id, target).await
+}
+
+/// The OTB export's rows (of `target`, or of the only target).
+async fn export_rows(s: &Server, id: u64, target: Option<u32>) -> Vec<String> {
+    let t = target.map(|t| format!("&target={t}")).unwrap_or_default();
+    let (st, txt) = call(
+        s,
+        Method::GET,
+        &format!("/api/sessions/{id}/export?format=txt{t}"),
+        Body::empty(),
+    )
+    .await;
+    assert_eq!(st, StatusCode::OK);
+    String::from_utf8(txt)
+        .unwrap()
+        .lines()
+        .map(str::to_string)
+        .collect()
 }
 
 /// What `amcf track DIR --start START --init BOX` writes (the same library calls).
@@ -296,43 +322,12 @@ async fn tracked_and_re_initialised_boxes_equal_amcf_tracks() {
     assert_eq!(v["targets"][0]["status"]["tracked"], 12);
     assert!(v["targets"][0]["results"][5]["iou"].as_f64().unwrap() > 0.5);
     let dir = s.root.join("seqs/square");
-    let (_, txt) = call(
-        &s,
-        Method::GET,
-        &format!("/api/sessions/{id}/export?format=txt"),
-        Body::empty(),
-    )
-    .await;
-    let rows: Vec<String> = String::from_utf8(txt)
-        .unwrap()
-        .lines()
-        .map(str::to_string)
-        .collect();
+    let rows = export_rows(&s, id, None).await;
     assert_eq!(rows, cli_rows(&dir, 1, init));
 
     // Re-initialise at frame 7 with another box: frames 1-6 stay, 7-12 are the new run.
     let again = BBox::new(44.0, 26.0, 17.0, 17.0);
-    let (st, _) = call_json(
-        &s,
-        Method::POST,
-        &format!("/api/sessions/{id}/track"),
-        json!({"frame": 7, "box": [44, 26, 17, 17]}),
-    )
-    .await;
-    assert_eq!(st, StatusCode::OK);
-    wait_done(&s, id).await;
-    let (_, txt) = call(
-        &s,
-        Method::GET,
-        &format!("/api/sessions/{id}/export?format=txt"),
-        Body::empty(),
-    )
-    .await;
-    let after: Vec<String> = String::from_utf8(txt)
-        .unwrap()
-        .lines()
-        .map(str::to_string)
-        .collect();
+    let after = track_rows(&s, id, json!({"frame": 7, "box": [44, 26, 17, 17]}), None).await;
     assert_eq!(after[..6], rows[..6]);
     assert_eq!(after[6..], cli_rows(&dir, 7, again)[..]);
 
@@ -406,31 +401,10 @@ async fn tracked_and_re_initialised_boxes_equal_amcf_tracks() {
     assert_eq!(v["targets"].as_array().unwrap().len(), 2);
     let (st, _) = get_json(&s, &format!("/api/sessions/{id}/export?format=txt")).await;
     assert_eq!(st, StatusCode::BAD_REQUEST);
-    let (_, txt) = call(
-        &s,
-        Method::GET,
-        &format!("/api/sessions/{id}/export?format=txt&target=2"),
-        Body::empty(),
-    )
-    .await;
-    let two: Vec<String> = String::from_utf8(txt)
-        .unwrap()
-        .lines()
-        .map(str::to_string)
-        .collect();
+    let two = export_rows(&s, id, Some(2)).await;
     assert_eq!(two[..2], ["NaN,NaN,NaN,NaN", "NaN,NaN,NaN,NaN"]);
     assert_eq!(two[2..], cli_rows(&dir, 3, second)[..]);
-    let (_, txt) = call(
-        &s,
-        Method::GET,
-        &format!("/api/sessions/{id}/export?format=txt&target=1"),
-        Body::empty(),
-    )
-    .await;
-    assert_eq!(
-        String::from_utf8(txt).unwrap().lines().collect::<Vec<_>>(),
-        after
-    );
+    assert_eq!(export_rows(&s, id, Some(1)).await, after);
     let (st, gif) = call(
         &s,
         Method::GET,
@@ -545,27 +519,7 @@ async fn an_uploaded_video_tracks_like_amcf_track() {
     .await;
     assert_eq!(st, StatusCode::OK);
     assert!(png.starts_with(b"\x89PNG"));
-    let (st, _) = call_json(
-        &s,
-        Method::POST,
-        &format!("/api/sessions/{id}/track"),
-        json!({"frame": 1, "box": [31, 27, 16, 16]}),
-    )
-    .await;
-    assert_eq!(st, StatusCode::OK);
-    wait_done(&s, id).await;
-    let (_, txt) = call(
-        &s,
-        Method::GET,
-        &format!("/api/sessions/{id}/export?format=txt"),
-        Body::empty(),
-    )
-    .await;
-    let rows: Vec<String> = String::from_utf8(txt)
-        .unwrap()
-        .lines()
-        .map(str::to_string)
-        .collect();
+    let rows = track_rows(&s, id, json!({"frame": 1, "box": [31, 27, 16, 16]}), None).await;
     assert_eq!(rows, cli_rows(&clip, 1, BBox::new(31.0, 27.0, 16.0, 16.0)));
     let uploads = s.state.uploads_dir().to_path_buf();
     s.state.close();

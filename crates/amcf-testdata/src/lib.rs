@@ -135,6 +135,29 @@ impl Drop for TestDir {
     }
 }
 
+/// Frame size of the moving-square test sequence ([`square_frame`]).
+pub const SQUARE_SIZE: (usize, usize) = (96, 72);
+
+/// Frame `k` (0-based) of the moving-square test sequence: 96 x 72 packed RGB, a textured
+/// background and a bright 16 x 16 square whose left column is `30 + 2k` (0-based), rows 26-41.
+pub fn square_frame(k: usize) -> Vec<u8> {
+    let (w, h) = SQUARE_SIZE;
+    let mut data: Vec<u8> = (0..w * h * 3).map(|i| (40 + (i * 13) % 37) as u8).collect();
+    let x0 = 30 + 2 * k;
+    for y in 26..42 {
+        for x in x0..x0 + 16 {
+            let p = 3 * (y * w + x);
+            data[p..p + 3].copy_from_slice(&[230, 60 + (x % 7) as u8 * 20, 40]);
+        }
+    }
+    data
+}
+
+/// The square's box in frame `k` as a ground-truth row (1-based OTB): `x,27,16,16`.
+pub fn square_box(k: usize) -> String {
+    format!("{},27,16,16", 31 + 2 * k)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

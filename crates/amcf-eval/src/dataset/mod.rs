@@ -96,7 +96,7 @@ fn is_image_name(path: &Path) -> bool {
 }
 
 /// Sub-directories of `dir`, natural-sorted by name.
-fn subdirs(dir: &Path) -> Result<Vec<(String, PathBuf)>> {
+pub(crate) fn subdirs(dir: &Path) -> Result<Vec<(String, PathBuf)>> {
     let mut out = Vec::new();
     for entry in std::fs::read_dir(dir).map_err(io_err(dir))? {
         let entry = entry.map_err(io_err(dir))?;

@@ -28,6 +28,7 @@ pub mod vot;
 
 use std::path::{Path, PathBuf};
 
+pub(crate) use crate::dataset::subdirs;
 use crate::dataset::{list_frames, natural_cmp, LengthRule, Sequence};
 use crate::evaluate::{Entry, Scoring};
 use crate::metrics::{BBox, EvalError, Protocol, Result};
@@ -124,20 +125,6 @@ pub fn detect(path: &Path) -> Option<Layout> {
     Layout::ALL.into_iter().find(|l| l.recognises(path))
 }
 
-/// Sub-directories of `dir`, natural-sorted by name (unreadable entries are errors).
-pub(crate) fn subdirs(dir: &Path) -> Result<Vec<(String, PathBuf)>> {
-    let mut out = Vec::new();
-    for entry in std::fs::read_dir(dir).map_err(io_err(dir))? {
-        let entry = entry.map_err(io_err(dir))?;
-        let path = entry.path();
-        if path.is_dir() {
-            out.push((entry.file_name().to_string_lossy().into_owned(), path));
-        }
-    }
-    out.sort_by(|a, b| natural_cmp(&a.0, &b.0));
-    Ok(out)
-}
-
 /// Sub-directories of `dir` for which `keep` holds; an unreadable `dir` gives none.
 pub(crate) fn subdirs_where(dir: &Path, keep: impl Fn(&Path) -> bool) -> Vec<(String, PathBuf)> {
     subdirs(dir)
@@ -145,6 +132,26 @@ pub(crate) fn subdirs_where(dir: &Path, keep: impl Fn(&Path) -> bool) -> Vec<(St
         .into_iter()
         .filter(|(_, p)| keep(p))
         .collect()
+}
+
+/// The `.txt` files of `dir` whose names end in `suffix` (`.txt`, `_gt.txt`), by the rest of
+/// their name, natural-sorted; none is an error naming `what`.
+pub(crate) fn txt_files(dir: &Path, suffix: &str, what: &str) -> Result<Vec<(String, PathBuf)>> {
+    let mut files = Vec::new();
+    for e in std::fs::read_dir(dir).map_err(io_err(dir))? {
+        let p = e.map_err(io_err(dir))?.path();
+        let name = p.file_name().and_then(|n| n.to_str()).unwrap_or_default();
+        if let Some(stem) = name.strip_suffix(suffix).filter(|s| !s.is_empty()) {
+            if p.is_file() {
+                files.push((stem.to_string(), p.clone()));
+            }
+        }
+    }
+    if files.is_empty() {
+        return Err(layout_err(dir, format!("holds no {what}")));
+    }
+    files.sort_by(|a, b| natural_cmp(&a.0, &b.0));
+    Ok(files)
 }
 
 /// Whether `dir` directly holds at least one `.jpg`, `.jpeg` or `.png` file.

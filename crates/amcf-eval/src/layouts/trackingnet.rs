@@ -4,11 +4,10 @@
 
 use std::path::{Path, PathBuf};
 
-use super::{choose_err, entry, frames_of, layout_err, subdirs_where};
-use crate::dataset::{natural_cmp, read_groundtruth};
+use super::{choose_err, entry, frames_of, subdirs_where, txt_files};
+use crate::dataset::read_groundtruth;
 use crate::evaluate::Entry;
 use crate::metrics::Result;
-use crate::text::io_err;
 
 fn is_split(dir: &Path) -> bool {
     dir.join("frames").is_dir() && dir.join("anno").is_dir()
@@ -35,18 +34,7 @@ pub(super) fn open(path: &Path) -> Result<Vec<Entry>> {
         };
     }
     let anno = path.join("anno");
-    let mut files: Vec<(String, PathBuf)> = Vec::new();
-    for e in std::fs::read_dir(&anno).map_err(io_err(&anno))? {
-        let p = e.map_err(io_err(&anno))?.path();
-        if p.is_file() && p.extension().and_then(|x| x.to_str()) == Some("txt") {
-            let stem = p.file_stem().map(|s| s.to_string_lossy().into_owned());
-            files.push((stem.unwrap_or_default(), p));
-        }
-    }
-    if files.is_empty() {
-        return Err(layout_err(&anno, "holds no <seq>.txt annotation"));
-    }
-    files.sort_by(|a, b| natural_cmp(&a.0, &b.0));
+    let files = txt_files(&anno, ".txt", "<seq>.txt annotation")?;
     let mut entries = Vec::with_capacity(files.len());
     for (name, anno_path) in files {
         let dir = path.join("frames").join(&name);

@@ -13,8 +13,8 @@
 
 use std::path::{Path, PathBuf};
 
-use super::{choose_err, entry, frames_of, layout_err};
-use crate::dataset::{natural_cmp, read_groundtruth};
+use super::{choose_err, entry, frames_of, layout_err, txt_files};
+use crate::dataset::read_groundtruth;
 use crate::evaluate::Entry;
 use crate::metrics::{EvalError, Result};
 use crate::text::read_text;
@@ -98,18 +98,7 @@ pub(super) fn open(path: &Path) -> Result<Vec<Entry>> {
     };
     let table = read_table(&root)?;
     let anno_dir = root.join("anno").join(&version);
-    let mut files: Vec<(String, PathBuf)> = Vec::new();
-    for e in std::fs::read_dir(&anno_dir).map_err(crate::text::io_err(&anno_dir))? {
-        let p = e.map_err(crate::text::io_err(&anno_dir))?.path();
-        if p.is_file() && p.extension().and_then(|x| x.to_str()) == Some("txt") {
-            let stem = p.file_stem().map(|s| s.to_string_lossy().into_owned());
-            files.push((stem.unwrap_or_default(), p));
-        }
-    }
-    if files.is_empty() {
-        return Err(layout_err(&anno_dir, "holds no <seq>.txt annotation"));
-    }
-    files.sort_by(|a, b| natural_cmp(&a.0, &b.0));
+    let files = txt_files(&anno_dir, ".txt", "<seq>.txt annotation")?;
     let mut entries = Vec::with_capacity(files.len());
     for (name, anno_path) in files {
         let annotation = read_groundtruth(&anno_path)?;

@@ -5,11 +5,10 @@
 
 use std::path::{Path, PathBuf};
 
-use super::{entry, frames_of, layout_err};
-use crate::dataset::{natural_cmp, read_groundtruth};
+use super::{entry, frames_of, layout_err, txt_files};
+use crate::dataset::read_groundtruth;
 use crate::evaluate::Entry;
 use crate::metrics::Result;
-use crate::text::io_err;
 
 /// The frames folder.
 pub const FRAMES_DIR: &str = "UAV-benchmark-S";
@@ -37,20 +36,7 @@ pub(super) fn open(root: &Path) -> Result<Vec<Entry>> {
     let Some(anno) = anno_dir(root) else {
         return Err(layout_err(root, "no anno/ folder with <seq>_gt.txt files"));
     };
-    let mut files: Vec<(String, PathBuf)> = Vec::new();
-    for e in std::fs::read_dir(&anno).map_err(io_err(&anno))? {
-        let p = e.map_err(io_err(&anno))?.path();
-        let name = p.file_name().and_then(|n| n.to_str()).unwrap_or_default();
-        if let Some(seq) = name.strip_suffix("_gt.txt") {
-            if p.is_file() {
-                files.push((seq.to_string(), p.clone()));
-            }
-        }
-    }
-    if files.is_empty() {
-        return Err(layout_err(&anno, "holds no <seq>_gt.txt annotation"));
-    }
-    files.sort_by(|a, b| natural_cmp(&a.0, &b.0));
+    let files = txt_files(&anno, "_gt.txt", "<seq>_gt.txt annotation")?;
     let frames_root = root.join(FRAMES_DIR);
     let mut entries = Vec::new();
     for (name, anno_path) in files {
