@@ -88,7 +88,8 @@ def _drag(driver, canvas, start, end):
 def _download(driver, before: set) -> Path:
     def new_file(_):
         files = set(driver.downloads.iterdir())
-        if any(p.name.endswith(".crdownload") for p in files):
+        # Chromium writes a download to a hidden or .crdownload file, then renames it.
+        if any(p.name.startswith(".") or p.name.endswith(".crdownload") for p in files):
             return None
         fresh = [p for p in files - before if p.stat().st_size > 0]
         return fresh[0] if fresh else None
@@ -99,7 +100,7 @@ def _export_txt(driver) -> list[str]:
     """Clicks the OTB export and returns the downloaded file's rows."""
     from selenium.webdriver.common.by import By
 
-    before = set(driver.downloads.iterdir())
+    before = {p for p in driver.downloads.iterdir() if not p.name.startswith(".")}
     driver.find_element(By.ID, "export-txt").click()
     return _download(driver, before).read_text().splitlines()
 
@@ -141,7 +142,7 @@ def test_draw_track_export_and_reinit_in_a_browser(browser, server, cli, tmp_pat
 
     first = _export_txt(d)
     assert first == _track_cli(cli, root / "Couple", box)
-    before = set(d.downloads.iterdir())
+    before = {p for p in d.downloads.iterdir() if not p.name.startswith(".")}
     d.find_element(By.ID, "export-gif").click()
     gif = _download(d, before)
     assert gif.name == "Couple.gif" and gif.read_bytes()[:6] == b"GIF89a"

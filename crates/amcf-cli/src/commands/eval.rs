@@ -23,7 +23,9 @@ use super::{parse_scoring_arg, progress, write_text, CliResult, TrackerOpts};
 /// `amcf eval`.
 #[derive(Args, Debug)]
 pub struct EvalArgs {
-    /// A folder of sequence folders, a benchmark root (sequences/, anno/, results/) or one sequence.
+    /// A folder of sequence folders, a benchmark root (sequences/, anno/, results/), one
+    /// sequence, or a benchmark as shipped (UAV123, UAV20L, UAVDT, GOT-10k, LaSOT, VOT,
+    /// TrackingNet; docs/datasets.md).
     dataset: PathBuf,
     #[command(flatten)]
     tracker: TrackerOpts,

@@ -27,7 +27,8 @@ use super::{create_dir, parse_scoring_arg, write_json, CliResult};
 /// `amcf score`.
 #[derive(Args, Debug)]
 pub struct ScoreArgs {
-    /// Annotations: a benchmark root, an anno/ folder, or a folder of sequence folders.
+    /// Annotations: a benchmark root, an anno/ folder, a folder of sequence folders, or a
+    /// benchmark as shipped (UAV123, UAV20L, UAVDT, GOT-10k, LaSOT, VOT, TrackingNet).
     dataset: PathBuf,
     /// Result folders: one tracker's `<seq>.txt` files, or a folder of such tracker folders.
     #[arg(required = true)]
