@@ -24,6 +24,7 @@ use std::time::Duration;
 use axum::body::Body;
 use axum::extract::{DefaultBodyLimit, Path as UrlPath, Query, Request, State};
 use axum::http::{header, HeaderValue, StatusCode};
+use axum::middleware::{self, Next};
 use axum::response::sse::{Event, KeepAlive, Sse};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{delete, get, post, put};
@@ -55,6 +56,8 @@ struct Inner {
     root: Root,
     sessions: Sessions,
     max_upload: u64,
+    /// Bound to loopback: only requests naming a loopback host are served.
+    loopback: bool,
     uploads: std::sync::Mutex<Option<tempfile::TempDir>>,
     uploads_dir: PathBuf,
 }
@@ -73,6 +76,7 @@ impl AppState {
                 root,
                 sessions: Sessions::default(),
                 max_upload: cfg.max_upload,
+                loopback: cfg.host.is_loopback(),
                 uploads: std::sync::Mutex::new(Some(uploads)),
                 uploads_dir,
             }),
@@ -133,7 +137,40 @@ pub fn router(state: AppState) -> Router {
         .route("/api/sessions/{id}/events", get(events))
         .route("/api/sessions/{id}/export", get(export))
         .fallback(|| async { ServeError::NotFound("no such page".into()) })
+        .layer(middleware::from_fn_with_state(state.clone(), check_host))
         .with_state(state)
+}
+
+/// Whether a `Host` header names this machine's loopback interface (`127.0.0.1`, `[::1]` or
+/// `localhost`, with any port).
+pub fn is_loopback_host(host: &str) -> bool {
+    let name = match host.strip_prefix('[') {
+        Some(v6) => v6.split(']').next().unwrap_or_default(),
+        None => host.rsplit_once(':').map_or(host, |(name, _)| name),
+    };
+    name.eq_ignore_ascii_case("localhost")
+        || name
+            .parse::<std::net::IpAddr>()
+            .is_ok_and(|ip| ip.is_loopback())
+}
+
+/// On loopback, a request whose `Host` is another name is refused: a web page cannot rebind its
+/// own domain name to 127.0.0.1 and read the root through the visitor's browser.
+async fn check_host(State(s): State<AppState>, req: Request, next: Next) -> Response {
+    if s.inner.loopback {
+        let host = req
+            .headers()
+            .get(header::HOST)
+            .and_then(|h| h.to_str().ok())
+            .unwrap_or_default();
+        if !is_loopback_host(host) {
+            return ServeError::Forbidden(format!(
+                "host {host:?} is not this machine's loopback address: open the URL amcf serve printed"
+            ))
+            .into_response();
+        }
+    }
+    next.run(req).await
 }
 
 fn page(body: &'static str, kind: &'static str) -> Response {

@@ -64,6 +64,7 @@ async fn call(s: &Server, method: Method, uri: &str, body: Body) -> (StatusCode,
     let req = Request::builder()
         .method(method)
         .uri(uri)
+        .header("host", "127.0.0.1:8080")
         .header("content-type", "application/json")
         .body(body)
         .unwrap();
@@ -192,6 +193,36 @@ async fn paths_outside_the_root_are_refused() {
     assert_eq!(st, StatusCode::NOT_FOUND, "{v}");
     let (st, _) = get_json(&s, "/etc/passwd").await;
     assert_eq!(st, StatusCode::NOT_FOUND);
+}
+
+/// A page on another domain that resolves its name to 127.0.0.1 (DNS rebinding) gets nothing.
+#[tokio::test]
+async fn requests_naming_another_host_are_refused() {
+    let s = server(1 << 20);
+    for (host, ok) in [
+        ("127.0.0.1:8080", true),
+        ("localhost:8080", true),
+        ("[::1]:8080", true),
+        ("LOCALHOST", true),
+        ("evil.example:8080", false),
+        ("127.0.0.1.evil.example", false),
+        ("", false),
+    ] {
+        let mut req = Request::builder().uri("/api/browse?path=");
+        if !host.is_empty() {
+            req = req.header("host", host);
+        }
+        let resp = router(s.state.clone())
+            .oneshot(req.body(Body::empty()).unwrap())
+            .await
+            .unwrap();
+        let want = if ok {
+            StatusCode::OK
+        } else {
+            StatusCode::FORBIDDEN
+        };
+        assert_eq!(resp.status(), want, "{host:?}");
+    }
 }
 
 #[tokio::test]
