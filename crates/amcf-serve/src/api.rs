@@ -207,6 +207,7 @@ async fn browse(
         )));
     }
     let root = s.inner.root.clone();
+    let shown = root.relative(&dir);
     let entries = tokio::task::spawn_blocking(move || -> Result<Vec<BrowseEntry>, ServeError> {
         let mut out = Vec::new();
         let listing = std::fs::read_dir(&dir)
@@ -256,7 +257,7 @@ async fn browse(
     .await
     .map_err(|e| ServeError::Internal(e.to_string()))??;
     Ok(Json(serde_json::json!({
-        "path": s.inner.root.relative(&s.inner.root.resolve(&q.path)?),
+        "path": shown,
         "entries": entries,
     })))
 }
@@ -595,16 +596,7 @@ async fn export(
         } else {
             "video/mp4"
         };
-        let disposition = HeaderValue::from_str(&format!("attachment; filename=\"{stem}.{ext}\""))
-            .map_err(|e| ServeError::Internal(e.to_string()))?;
-        return Ok((
-            [
-                (header::CONTENT_TYPE, HeaderValue::from_static(kind)),
-                (header::CONTENT_DISPOSITION, disposition),
-            ],
-            Body::from(bytes),
-        )
-            .into_response());
+        return attachment(Body::from(bytes), kind, &format!("{stem}.{ext}"));
     }
     let mut all = session.results_now();
     if let Some(t) = q.target {
@@ -645,7 +637,9 @@ async fn export(
                     let [x, y, w, h] = r.bbox;
                     text += &format!(
                         "{t},{},{x},{y},{w},{h},{},{}\n",
-                        r.frame, r.confidence, r.state
+                        r.frame,
+                        r.confidence,
+                        r.state.as_str()
                     );
                 }
             }
@@ -668,14 +662,19 @@ async fn export(
             )))
         }
     };
-    let disposition = HeaderValue::from_str(&format!("attachment; filename=\"{stem}.{ext}\""))
+    attachment(Body::from(body), kind, &format!("{stem}.{ext}"))
+}
+
+/// A download named `filename` (already reduced to safe characters by [`safe_name`]).
+fn attachment(body: Body, kind: &'static str, filename: &str) -> Result<Response, ServeError> {
+    let disposition = HeaderValue::from_str(&format!("attachment; filename=\"{filename}\""))
         .map_err(|e| ServeError::Internal(e.to_string()))?;
     Ok((
         [
             (header::CONTENT_TYPE, HeaderValue::from_static(kind)),
             (header::CONTENT_DISPOSITION, disposition),
         ],
-        Body::from(body),
+        body,
     )
         .into_response())
 }

@@ -38,7 +38,8 @@ pub struct FrameResult {
     /// The tracker's confidence.
     pub confidence: f64,
     /// `tracking`, `uncertain` or `lost`.
-    pub state: &'static str,
+    #[serde(serialize_with = "state_name")]
+    pub state: TrackState,
     /// Overlap with the ground truth, when the frame has one (target 1 only).
     pub iou: Option<f64>,
     /// Centre distance to the ground truth in pixels, when the frame has one (target 1 only).
@@ -251,7 +252,7 @@ impl Session {
                         .map(BBox::to_array),
                     track: r.map(|r| r.bbox),
                     confidence: r.map(|r| r.confidence),
-                    state: r.map(|r| state_of(r.state)),
+                    state: r.map(|r| r.state),
                 })
             } else {
                 Drawing::Targets(TargetsOverlay {
@@ -263,7 +264,7 @@ impl Session {
                                 id: u64::from(id),
                                 track: r.bbox,
                                 confidence: r.confidence,
-                                state: state_of(r.state),
+                                state: r.state,
                             })
                         })
                         .collect(),
@@ -434,7 +435,7 @@ impl Session {
                     frame: step.number,
                     bbox: step.bbox.to_array(),
                     confidence: step.confidence,
-                    state: step.state.as_str(),
+                    state: step.state,
                     iou: gt.map(|g| iou(&step.bbox, g)),
                     centre_error: gt.map(|g| centre_error(&step.bbox, g)),
                 };
@@ -505,12 +506,9 @@ fn statuses(r: &Results) -> BTreeMap<u32, Status> {
     r.targets.iter().map(|(&id, t)| (id, t.status())).collect()
 }
 
-fn state_of(name: &str) -> TrackState {
-    match name {
-        "lost" => TrackState::Lost,
-        "uncertain" => TrackState::Uncertain,
-        _ => TrackState::Tracking,
-    }
+/// A state as its name (`tracking`, `uncertain`, `lost`), as `amcf track --state` writes it.
+fn state_name<S: serde::Serializer>(state: &TrackState, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(state.as_str())
 }
 
 /// The open sessions.
