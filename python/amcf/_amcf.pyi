@@ -82,6 +82,9 @@ class Tracker:
         redetect_growth: float = ...,
         redetect_budget: int = ...,
         redetect_step: float = ...,
+        support_iterations: int = ...,
+        support_penalty: float = ...,
+        support_margin: float = ...,
     ) -> None: ...
     def init(self, frame: _Frame, bbox: _Box) -> None:
         """Starts tracking the object in `bbox` = (x, y, w, h) on `frame`; calling it again

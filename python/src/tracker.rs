@@ -173,6 +173,9 @@ params_table!(
     redetect_growth,
     redetect_budget,
     redetect_step,
+    support_iterations,
+    support_penalty,
+    support_margin,
 );
 
 /// Parameters from a preset, a Table I variant and keyword overrides, validated; `caller`

@@ -141,6 +141,16 @@ impl CorrelationFilter {
         }
     }
 
+    /// The numerator `hf_num`, channel after channel.
+    pub fn numerator(&self) -> &[C32] {
+        &self.num
+    }
+
+    /// The channel-summed denominator `Σ_d hf_den`.
+    pub fn denominator(&self) -> &[f32] {
+        &self.den
+    }
+
     /// Eq. (11) by linearity, one spectrum for all channels:
     /// `Σ_d c_d·conj(ĥ_d)⊙ẑ_d` with `ĥ_d = hf_num_d / (Σ hf_den + λ1)`.
     pub fn response_spectrum(&self, z: &[C32], weights: &[f32], lambda1: f32, out: &mut [C32]) {

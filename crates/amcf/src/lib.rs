@@ -24,6 +24,7 @@ pub mod redetect;
 pub mod reliability;
 pub mod scale;
 mod simd;
+pub mod support;
 pub mod tracker;
 
 #[cfg(test)]

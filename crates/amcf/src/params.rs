@@ -264,6 +264,15 @@ pub struct Params {
     /// Distance between neighbouring search windows, as a fraction of the detection range
     /// (`norm_delta_area` in image pixels).
     pub redetect_step: f64,
+    /// The filter's support kept to the target (module `support`): this many ADMM iterations a
+    /// frame solve the filter under the constraint that it is zero outside the target's cells, so
+    /// that it learns the target rather than its surroundings and scores a target far from the
+    /// window's centre fully (CSRT, BACF). 0 switches it off (the reference's closed-form filter).
+    pub support_iterations: usize,
+    /// The first ADMM penalty as a multiple of the mean filter denominator.
+    pub support_penalty: f32,
+    /// The support is the target's box grown by this many cells on each side.
+    pub support_margin: f64,
 }
 
 impl Default for Params {
@@ -337,6 +346,9 @@ impl Params {
             redetect_growth: 0.5,
             redetect_budget: 9,
             redetect_step: 0.5,
+            support_iterations: 0,
+            support_penalty: 1.0,
+            support_margin: 1.0,
         }
     }
 
@@ -419,6 +431,9 @@ impl Params {
             redetect_growth,
             redetect_budget,
             redetect_step,
+            support_iterations,
+            support_penalty,
+            support_margin,
         );
         Ok(())
     }
@@ -537,6 +552,15 @@ impl Params {
         }
         if !(1..=1024).contains(&self.redetect_budget) {
             return bad("redetect_budget", "must lie in 1..=1024");
+        }
+        if self.support_iterations > 50 {
+            return bad("support_iterations", "must be at most 50");
+        }
+        if !(self.support_penalty.is_finite() && self.support_penalty > 0.0) {
+            return bad("support_penalty", "must be finite and > 0");
+        }
+        if !(self.support_margin.is_finite() && (0.0..=100.0).contains(&self.support_margin)) {
+            return bad("support_margin", "must lie in [0, 100]");
         }
         if !(self.redetect_step.is_finite() && (0.05..=2.0).contains(&self.redetect_step)) {
             return bad("redetect_step", "must lie in [0.05, 2]");

@@ -20,6 +20,7 @@ use crate::phash::{difference_score, hash_size, PerceptualHash};
 use crate::redetect::Redetector;
 use crate::reliability::{ResponseStats, TrackState};
 use crate::scale::ScaleFilter;
+use crate::support::ConstrainedFilter;
 
 use super::{BBox, FrameInfo, Redetection, Track};
 
@@ -87,6 +88,8 @@ pub(super) struct State {
     /// §14.3).
     resizers: StageResizers,
     filter: CorrelationFilter,
+    /// The filter constrained to the target's support ([`Params::support_iterations`]).
+    support: Option<ConstrainedFilter>,
     weights: ChannelWeights,
     memory: Memory,
     hasher: PerceptualHash,
@@ -206,6 +209,16 @@ impl State {
             features: FeatureExtractor::new(),
             resizers: StageResizers::default(),
             filter: CorrelationFilter::new(CHANNELS, bins),
+            support: (p.support_iterations > 0).then(|| {
+                let mut s = ConstrainedFilter::new(CHANNELS, cf, bins);
+                let cell = crate::geometry::CELL as f64;
+                let t = [
+                    sizes.norm_target_sz[0] as f64 / cell,
+                    sizes.norm_target_sz[1] as f64 / cell,
+                ];
+                s.set_centred_box(t, p.support_margin);
+                s
+            }),
             weights: ChannelWeights::new(CHANNELS),
             memory: Memory::new(CHANNELS, bins, p.memory_numerator, p.lambda2, &view_labels),
             hasher: PerceptualHash::new(nb[0], nb[1], s),
@@ -498,12 +511,17 @@ impl State {
         self.search_key = None;
         self.search_sample(frame);
         // Without the channel-weight module the weights stay at their initial 1/D.
-        self.filter.response_spectrum(
-            &self.x_spec,
-            self.weights.as_slice(),
-            p.lambda1,
-            &mut self.resp_spec,
-        );
+        match &self.support {
+            Some(s) if s.is_solved() => {
+                s.response_spectrum(&self.x_spec, self.weights.as_slice(), &mut self.resp_spec)
+            }
+            _ => self.filter.response_spectrum(
+                &self.x_spec,
+                self.weights.as_slice(),
+                p.lambda1,
+                &mut self.resp_spec,
+            ),
+        }
         self.fft.inverse(&self.resp_spec, &mut self.resp_plane);
         self.crop_response();
         self.resp_cf
@@ -710,6 +728,17 @@ impl State {
             colour_rate,
             &mut self.resizers.masks,
         );
+        // The filter on its support (module `support`).
+        if let Some(s) = &mut self.support {
+            s.solve(
+                self.filter.numerator(),
+                self.filter.denominator(),
+                p.lambda1,
+                p.support_iterations,
+                p.support_penalty,
+                &mut self.fft,
+            );
+        }
         // Scale model (docs/algorithm.md §7.3), on this frame's detection samples when the scale
         // did not change.
         if first {
