@@ -4,6 +4,7 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicIsize, Ordering};
+use std::sync::Mutex;
 
 use amcf::{BBox, Frame, Params, Preset, Tracker};
 
@@ -12,6 +13,10 @@ use amcf::{BBox, Frame, Params, Preset, Tracker};
 struct Counting;
 
 static LIVE_BYTES: AtomicIsize = AtomicIsize::new(0);
+
+/// Held by each test for its whole run: the live-byte figures are only one tracker's when the
+/// tests do not run side by side.
+static SERIAL: Mutex<()> = Mutex::new(());
 
 thread_local! {
     static COUNTING: Cell<bool> = const { Cell::new(false) };
@@ -99,12 +104,23 @@ fn frame_with(t: usize, present: bool) -> (Vec<u8>, BBox) {
 
 #[test]
 fn update_allocates_nothing_after_warm_up() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     const WARM_UP: usize = 5;
     const FRAMES: usize = 40;
     let frames: Vec<(Vec<u8>, BBox)> = (0..FRAMES).map(frame).collect();
-    for preset in [Preset::Uav123, Preset::Uavdt] {
+    // The two faithful presets, and `uav123` with the filter kept to the target's support.
+    let supported = Params {
+        support_iterations: 4,
+        ..Params::preset(Preset::Uav123)
+    };
+    let configs = [
+        ("uav123", Params::preset(Preset::Uav123)),
+        ("uavdt", Params::preset(Preset::Uavdt)),
+        ("uav123+support", supported),
+    ];
+    for (preset, params) in configs {
         let live_before = LIVE_BYTES.load(Ordering::Relaxed);
-        let mut tracker = Tracker::new(Params::preset(preset)).expect("params");
+        let mut tracker = Tracker::new(params).expect("params");
         let (img, b) = &frames[0];
         let f = Frame::rgb(img, 320, 240).expect("frame");
         tracker.init(&f, *b).expect("init");
@@ -139,6 +155,7 @@ fn update_allocates_nothing_after_warm_up() {
 
 #[test]
 fn lost_frames_and_redetection_allocate_nothing() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     // The robust preset on two cycles of 30 frames with the target and 15 without it (lost:
     // re-detection probes search windows every frame). The first cycle is the warm-up: buffers
     // reach the sizes of the windows and scales seen; the second allocates nothing.
