@@ -272,6 +272,25 @@ fn channel_spectrum(num: &[C32], x: &[C32], den: &[f32], lambda1: f32, spec: &mu
     }
 }
 
+/// Test samples: the transform of `size`, the spectra of the single-channel plane `x` and of a
+/// Gaussian label of σ = 1 cell.
+#[cfg(test)]
+pub(crate) fn test_spectra(size: [usize; 2], x: &[f32]) -> (Fft2, Vec<C32>, Vec<C32>) {
+    let mut fft = Fft2::new(size);
+    let n = fft.spectrum_len();
+    let y = crate::labels::gaussian_response(size, 1.0, 1.0);
+    let (mut xs, mut ys) = (vec![C32::default(); n], vec![C32::default(); n]);
+    fft.forward(x, &mut xs);
+    fft.forward(&y, &mut ys);
+    (fft, xs, ys)
+}
+
+/// A textured 8×6 test plane.
+#[cfg(test)]
+pub(crate) fn test_plane() -> Vec<f32> {
+    (0..48).map(|i| ((i * 7 % 13) as f32) - 6.0).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -280,13 +299,9 @@ mod tests {
     fn single_channel_filter_recovers_the_label_on_its_training_sample() {
         // With one sample, ĥ = conj(ŷ)x̂/(|x̂|² + λ) and conj(ĥ)x̂ ≈ ŷ: the response is the label.
         let size = [8, 6];
-        let mut fft = Fft2::new(size);
-        let n = fft.spectrum_len();
-        let x: Vec<f32> = (0..48).map(|i| ((i * 7 % 13) as f32) - 6.0).collect();
         let y = crate::labels::gaussian_response(size, 1.0, 1.0);
-        let (mut xs, mut ys) = (vec![C32::default(); n], vec![C32::default(); n]);
-        fft.forward(&x, &mut xs);
-        fft.forward(&y, &mut ys);
+        let (mut fft, xs, ys) = test_spectra(size, &test_plane());
+        let n = fft.spectrum_len();
         let mut f = CorrelationFilter::new(1, n);
         f.learn(&xs, &ys, None, None, None);
         let mut r = vec![C32::default(); n];

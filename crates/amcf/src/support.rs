@@ -5,8 +5,7 @@
 //! The closed-form filter of eqs. (8)-(9) is trained on circular shifts of the search patch, so
 //! it also learns the background around the target and scores a target far from the window's
 //! centre poorly (the boundary effect). Here the filter is the minimiser of the same quadratic
-//! under the constraint that it is zero outside a mask `m` (the target's cells, possibly shaped by
-//! the colour model): per channel, with `A_d` the accumulated numerator and `B` the channel-summed
+//! under the constraint that it is zero outside a mask `m` (the target's box in cells): per channel, with `A_d` the accumulated numerator and `B` the channel-summed
 //! denominator (so that the unconstrained solution is `A_d / B`), a few ADMM iterations of
 //!
 //! ```text
@@ -119,11 +118,7 @@ impl ConstrainedFilter {
                 for ((w, a), d) in self.work.iter_mut().zip(a).zip(den) {
                     *w = *a / (d + lambda);
                 }
-                fft.inverse(&self.work, &mut self.plane);
-                for (p, m) in self.plane.iter_mut().zip(&self.mask) {
-                    *p *= m;
-                }
-                fft.forward(&self.plane, g);
+                project(fft, &self.work, &self.mask, &mut self.plane, g);
                 l.iter_mut().for_each(|v| *v = C32::default());
             }
             self.solved = true;
@@ -139,11 +134,7 @@ impl ConstrainedFilter {
                     *gc = (a[k] + g[k] * mu - l[k]) / (den[k] + lambda + mu);
                     self.work[k] = *gc + l[k] / mu;
                 }
-                fft.inverse(&self.work, &mut self.plane);
-                for (p, m) in self.plane.iter_mut().zip(&self.mask) {
-                    *p *= m;
-                }
-                fft.forward(&self.plane, g);
+                project(fft, &self.work, &self.mask, &mut self.plane, g);
                 for ((l, gc), g) in l.iter_mut().zip(&self.gc).zip(g.iter()) {
                     *l += (*gc - *g) * mu;
                 }
@@ -169,23 +160,35 @@ impl ConstrainedFilter {
     }
 }
 
+/// `out = fft2(mask ⊙ real(ifft2(spec)))`: a spectrum's projection onto the support (`plane` is
+/// scratch of the plane's size).
+fn project(fft: &mut Fft2, spec: &[C32], mask: &[f32], plane: &mut [f32], out: &mut [C32]) {
+    fft.inverse(spec, plane);
+    for (p, m) in plane.iter_mut().zip(mask) {
+        *p *= m;
+    }
+    fft.forward(plane, out);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::filter::{test_plane, test_spectra};
+
+    /// The one-sample model of plane `x`: `(transform, conj(ŷ)⊙x̂, |x̂|²)`.
+    fn model(size: [usize; 2], x: &[f32]) -> (Fft2, Vec<C32>, Vec<f32>) {
+        let (fft, xs, ys) = test_spectra(size, x);
+        let num = xs.iter().zip(&ys).map(|(x, y)| y.conj() * x).collect();
+        let den = xs.iter().map(|x| x.norm_sqr()).collect();
+        (fft, num, den)
+    }
 
     /// With the whole plane as support the constrained filter is the unconstrained one.
     #[test]
     fn full_support_gives_the_closed_form_filter() {
         let size = [8, 6];
-        let mut fft = Fft2::new(size);
+        let (mut fft, num, den) = model(size, &test_plane());
         let n = fft.spectrum_len();
-        let x: Vec<f32> = (0..48).map(|i| ((i * 7 % 13) as f32) - 6.0).collect();
-        let y = crate::labels::gaussian_response(size, 1.0, 1.0);
-        let (mut xs, mut ys) = (vec![C32::default(); n], vec![C32::default(); n]);
-        fft.forward(&x, &mut xs);
-        fft.forward(&y, &mut ys);
-        let num: Vec<C32> = xs.iter().zip(&ys).map(|(x, y)| y.conj() * x).collect();
-        let den: Vec<f32> = xs.iter().map(|x| x.norm_sqr()).collect();
         let mut f = ConstrainedFilter::new(1, size, n);
         f.solve(&num, &den, 1e-3, 3, 1.0, &mut fft);
         for k in 0..n {
@@ -202,8 +205,6 @@ mod tests {
     #[test]
     fn boxed_support_is_respected_and_the_response_peaks_on_the_label() {
         let size = [16, 16];
-        let mut fft = Fft2::new(size);
-        let n = fft.spectrum_len();
         // A bright 4×4 square at the centre on a textured background.
         let x: Vec<f32> = (0..256)
             .map(|i| {
@@ -217,11 +218,9 @@ mod tests {
             })
             .collect();
         let y = crate::labels::gaussian_response(size, 1.0, 1.0);
-        let (mut xs, mut ys) = (vec![C32::default(); n], vec![C32::default(); n]);
-        fft.forward(&x, &mut xs);
-        fft.forward(&y, &mut ys);
-        let num: Vec<C32> = xs.iter().zip(&ys).map(|(x, y)| y.conj() * x).collect();
-        let den: Vec<f32> = xs.iter().map(|x| x.norm_sqr()).collect();
+        let (_, xs, _) = test_spectra(size, &x);
+        let (mut fft, num, den) = model(size, &x);
+        let n = fft.spectrum_len();
         let mut f = ConstrainedFilter::new(1, size, n);
         f.set_centred_box([4.0, 4.0], 1.0);
         assert_eq!(f.mask().iter().filter(|&&m| m > 0.0).count(), 36);
